@@ -61,8 +61,10 @@ $(OUT)/obj/%.cpp.o: %.cpp | $(DEPS_STAMP) $(BUILD)/lcm/.stamp
 
 obj = $(patsubst %,$(OUT)/obj/%.o,$(1))
 
-MODULES := $(wildcard lcm_types/build.mk firmware/build.mk host/build.mk \
-             vcan_scripts/build.mk tests/build.mk bench/build.mk fuzz/build.mk)
+# lcm_types first (others use its variables), tests last (it collects UNIT_TESTS).
+MODULES := lcm_types/build.mk \
+           $(filter-out lcm_types/build.mk tests/build.mk,$(sort $(wildcard */build.mk */*/build.mk))) \
+           tests/build.mk
 include $(MODULES)
 
 .PHONY: all test clean
