@@ -61,9 +61,11 @@ $(OUT)/obj/%.cpp.o: %.cpp | $(DEPS_STAMP) $(BUILD)/lcm/.stamp
 
 obj = $(patsubst %,$(OUT)/obj/%.o,$(1))
 
-# lcm_types first (others use its variables), tests last (it collects UNIT_TESTS).
-MODULES := lcm_types/build.mk \
-           $(filter-out lcm_types/build.mk tests/build.mk,$(sort $(wildcard */build.mk */*/build.mk))) \
+# Base modules first (others use their variables in rules), then every other
+# */build.mk and */*/build.mk, and tests last (it collects UNIT_TESTS).
+BASE_MODULES := lcm_types/build.mk firmware/build.mk host/build.mk
+MODULES := $(wildcard $(BASE_MODULES)) \
+           $(filter-out $(BASE_MODULES) tests/build.mk,$(sort $(wildcard */build.mk */*/build.mk))) \
            tests/build.mk
 include $(MODULES)
 
