@@ -1,0 +1,37 @@
+// dexmon: the offline command-line tool (dexmon eval | study | ...); one table of subcommands.
+// Example: dexmon eval --q 0,30,-30,0,45,0 --pressure-mpa 110 --json
+#include <cstdio>
+#include <cstring>
+
+// X(name, one-line help): each subcommand is a function `int cmd_<name>(int argc, char** argv)`
+// (argv[0] is the subcommand name) defined in host/app/<name>.cpp. Adding one is one line here.
+#define DEXMON_SUBCOMMANDS(X)                                              \
+  X(eval, "evaluate the dexterity model at one state (--help for options)")
+
+#define DEXMON_DECLARE(name, help) int cmd_##name(int argc, char** argv);
+DEXMON_SUBCOMMANDS(DEXMON_DECLARE)
+
+namespace {
+struct Subcommand {
+  const char* name;
+  int (*fn)(int argc, char** argv);
+  const char* help;
+};
+#define DEXMON_ENTRY(name, help) {#name, cmd_##name, help},
+const Subcommand kSubcommands[] = {DEXMON_SUBCOMMANDS(DEXMON_ENTRY)};
+
+int usage(FILE* to) {
+  std::fprintf(to, "usage: dexmon <command> [options]\ncommands:\n");
+  for (const Subcommand& s : kSubcommands) std::fprintf(to, "  %-10s %s\n", s.name, s.help);
+  return to == stderr ? 2 : 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage(stderr);
+  if (!std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help")) return usage(stdout);
+  for (const Subcommand& s : kSubcommands)
+    if (!std::strcmp(argv[1], s.name)) return s.fn(argc - 1, argv + 1);
+  std::fprintf(stderr, "dexmon: unknown command '%s'\n", argv[1]);
+  return usage(stderr);
+}

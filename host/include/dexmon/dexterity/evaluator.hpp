@@ -1,0 +1,115 @@
+// Dynamic dexterity of the deep-sea arm (MODEL.md, paper Eq. 2-19) at one state: kinematics,
+// dynamics, buoyancy, Morison loads, oil viscosity, torque bounds, ellipsoid, Dis, I_mean.
+//
+// Example: default model, q = (0, 30, -30, 0, 45, 0) deg at rest, hydraulic_22 at 110 MPa
+// -> i_mean_m = 0.1217. Evaluator::evaluate allocates nothing; the free functions below are
+// its stages, in order, each over (model, params, workspace) so they can be timed apart.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "dexmon/config/config.hpp"
+#include "dexmon/model/arm_model.hpp"
+#include "dexmon/oil/oil.hpp"
+
+namespace dexmon {
+
+struct EvalInput {
+  Vec6 q_rad = Vec6::Zero();
+  Vec6 qd_rad_s = Vec6::Zero();
+  Vec6 qdd_rad_s2 = Vec6::Zero();
+  double pressure_pa = 0;    // ambient (gauge) pressure of the compensating oil
+  double oil_temp_c = 2;     // used only when the temperature correction is on
+};
+
+struct EvalResult {
+  Vec3 tool_pos_m;
+  Mat6 M;                    // joint-space inertia (CRBA)
+  Mat36 J_v;                 // linear Jacobian of the tool point, base axes
+  Vec3 Jdot_qd_m_s2;         // J_v-dot * qd
+  Vec6 nqd_nm;               // N(q, qd) qd (Coriolis, centrifugal)
+  Vec6 g_nm;                 // gravity load
+  Vec6 O_nm;                 // buoyancy load
+  Vec6 W_R_nm, W_M_nm, W_nm; // Morison drag, added mass, their sum
+  Vec6 f_nm;                 // seal friction
+  double nu_cst = 0, mu_pa_s = 0;
+  bool nu_extrapolated = false;  // pressure outside the oil table's range
+  Vec6 tau_v_nm;             // online viscous torque at the motor shaft, b I qd (signed)
+  Vec6 tau_vref_nm;          // the same at qd_ref (motor shaft)
+  Vec6 qd_lim_rad_s;         // viscosity-limited joint velocity boundary
+  Vec6 qd_ref_rad_s;
+  Vec6 tau_mod_nm;           // modified joint torque bound (Eq. 13), joint side
+  Vec6 tau_mod_dry_nm;       // the same with no oil (mu = 0), for TORQUE_BOUND_EXHAUSTED
+  Vec3 axes_m_s2;            // a_max,i = sqrt(lambda_i), ascending
+  Mat3 axis_dirs;            // columns e_i (sign: largest-magnitude component positive)
+  Vec3 centre_m_s2;          // a_0
+  Vec3 v_max_m_s;            // Eq. 17, sign-robust
+  Vec3 dis_m;                // Eq. 18, delta t = 1 s
+  double i_mean_m = 0;       // Eq. 19
+  double manipulability_m3 = 0;  // sqrt(det(J_v J_v^T))
+  double condition_number = 0;   // sigma_max / sigma_min of J_v (inf when singular)
+  double depth_m = 0;
+  std::uint8_t out_of_limits = 0;  // bit j set: joint j+1 outside its URDF limits (not clamped)
+};
+
+// Everything evaluate() needs besides the model, in fixed-size form (built once from Config).
+struct EvalParams {
+  Vec6 ratio, efficiency, motor_peak_torque_nm, rated_speed_rad_s, c_v_m3, coulomb_nm;
+  double no_load_factor = 1.15;
+  double rho_w_kg_m3 = 1025, g_m_s2 = 9.81, c_r = 1.1, c_m = 1.0;
+  OilTable oil;
+  bool temp_correction = false;
+  double t_ref_c = 2;
+  double mpa_per_m = 0.01;
+  SpeedMode speed_mode = SpeedMode::limit;
+  double dt_s = 1.0;          // Eq. 18 delta t
+};
+
+EvalParams make_params(const Config& cfg);   // cfg must be valid (validate()); uses cfg.oil
+
+// Per-evaluation scratch, preallocated (all fixed size). World = root link frame.
+struct Workspace {
+  std::array<Mat3, kJoints> R;      // body frames in world
+  std::array<Vec3, kJoints> o_m;    // body origins (= joint points)
+  std::array<Vec3, kJoints> z;      // joint axes in world
+  Vec3 tool_m;
+  std::array<Vec6, kJoints> S;      // joint motion subspaces (angular; linear) at the world origin
+  std::array<Mat6, kJoints> I0;     // body spatial inertias at the world origin
+  std::array<Vec6, kJoints> v;      // body spatial velocities (angular; linear at origin)
+  std::array<Vec6, kJoints> a;      // spatial accelerations with qdd
+  std::array<Vec6, kJoints> a_b;    // spatial accelerations with qdd = 0 (bias)
+  Eigen::LLT<Mat6> llt;
+  Eigen::Matrix<double, 6, 3> X;    // M^-1 J_v^T
+};
+
+// Stages (each reads what the earlier ones wrote into ws / r).
+void stage_kinematics(const ArmModel& m, const Vec6& q_rad, Workspace& ws, EvalResult& r) noexcept;
+void stage_velocities(const ArmModel& m, const Vec6& qd, const Vec6& qdd, Workspace& ws,
+                      EvalResult& r) noexcept;   // spatial v, a; J_v-dot qd
+void stage_crba(const ArmModel& m, Workspace& ws, EvalResult& r) noexcept;   // M, its LLT
+void stage_rnea_bias(const ArmModel& m, Workspace& ws, EvalResult& r) noexcept;  // N qd
+void stage_gravity_buoyancy(const ArmModel& m, const EvalParams& p, Workspace& ws,
+                            EvalResult& r) noexcept;  // g, O
+void stage_morison(const ArmModel& m, const EvalParams& p, Workspace& ws,
+                   EvalResult& r) noexcept;           // W_R, W_M, W
+void stage_oil(const EvalParams& p, const EvalInput& in, EvalResult& r) noexcept;  // nu, mu, depth
+void stage_bounds(const EvalParams& p, const Vec6& qd, EvalResult& r) noexcept;    // f, tau_v.., tau_mod
+void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept;  // axes..I_mean, manipulability
+
+class Evaluator {
+ public:
+  Evaluator(const ArmModel& model, const Config& cfg);
+  Evaluator(const ArmModel& model, const EvalParams& params);
+  void evaluate(const EvalInput& in, EvalResult& out) noexcept;   // no heap allocation
+  const ArmModel& model() const { return model_; }
+  const EvalParams& params() const { return params_; }
+
+ private:
+  ArmModel model_;
+  EvalParams params_;
+  Workspace ws_;
+};
+
+}  // namespace dexmon
