@@ -11,6 +11,7 @@ APT_PKGS=(
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java   # LCM, lcm-gen, lcm-logger, lcm-spy
   default-jdk-headless                                 # javac for the lcm-spy type jar
   libcmocka-dev                                        # unit tests
+  zlib1g-dev                                           # dexmond: .gz candump logs
   can-utils iproute2 kmod                              # canplayer, candump, ip link, modprobe
   qemu-system-x86 busybox-static cpio zstd xz-utils    # CAN micro-VM on kernels without vcan
   gcc-arm-none-eabi libnewlib-arm-none-eabi            # make firmware-arm (Cortex-M4)

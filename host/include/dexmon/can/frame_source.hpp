@@ -1,0 +1,48 @@
+// One received CAN frame with its receive time, and the interface every CAN input
+// (SocketCAN socket, candump log) implements: "the next batch of frames".
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace dexmon::can {
+
+// Error frames keep SocketCAN's encoding: `is_error` set, `id` = error class bits
+// (CAN_ERR_BUSOFF, CAN_ERR_CRTL, ...), data[1] = controller status (CAN_ERR_CRTL_*).
+// Example: candump line `(1702460000.000100) can0 181#0000000000000000`
+//   -> id 0x181, dlc 8, data all 0, rx_us 1702460000000100, is_error false.
+struct Frame {
+    uint32_t id = 0;       // 11-bit identifier (or error class bits when is_error)
+    uint8_t dlc = 0;       // 0..8
+    uint8_t data[8] = {};  // bytes beyond dlc are 0
+    bool is_error = false; // a SocketCAN error frame (CAN_ERR_FLAG)
+    bool is_extended = false; // 29-bit identifier (not part of the protocol: counted as unknown)
+    int64_t rx_us = 0;     // receive time, us since Unix epoch (kernel timestamp or log time)
+};
+
+// Cumulative counters and state of a source; read by the daemon once per status.
+struct SourceStats {
+    int64_t frames_read = 0;      // frames delivered, count
+    int64_t malformed_lines = 0;  // log lines that did not parse (dropped), count
+    int64_t kernel_drops = 0;     // SO_RXQ_OVFL drop counter (cumulative over reopens), count
+    int64_t reopens = 0;          // successful reopens after the interface went down, count
+    bool interface_up = true;     // false while the interface is down or gone
+    bool at_end = false;          // a replay reached its end
+};
+
+class FrameSource {
+public:
+    virtual ~FrameSource() = default;
+    // Wait at most timeout_ms for frames, then return up to max of them in `out`
+    // (0 on timeout, interface down or end of log). Never throws after construction;
+    // trouble is reported in stats() and on stderr.
+    virtual size_t next_batch(Frame* out, size_t max, int timeout_ms) = 0;
+    // The source's notion of "now", us since Unix epoch: the wall clock for a live bus,
+    // the log time for a replay (never ahead of the next undelivered frame).
+    virtual int64_t now_us() const = 0;
+    virtual const SourceStats& stats() const = 0;
+    // "socketcan:vcan0" or "replay:FILE".
+    virtual const std::string& name() const = 0;
+};
+
+} // namespace dexmon::can

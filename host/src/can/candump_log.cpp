@@ -1,0 +1,293 @@
+// candump -l parser and the replay FrameSource (zlib, real-time or fast pacing).
+#include "dexmon/can/candump_log.hpp"
+
+#include <zlib.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+
+namespace dexmon::can {
+namespace {
+
+int hexval(char c) noexcept
+{
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+bool is_blank(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+int64_t mono_us() noexcept
+{
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+} // namespace
+
+LineKind parse_candump_line(std::string_view s, Frame& out) noexcept
+{
+    if (s.size() > kMaxLineChars) return LineKind::MALFORMED;
+    size_t e = s.size();
+    while (e > 0 && is_blank(s[e - 1])) --e;
+    size_t i = 0;
+    while (i < e && is_blank(s[i])) ++i;
+    if (i == e) return LineKind::IGNORED;
+
+    // (SEC.FRAC)
+    if (s[i] != '(') return LineKind::MALFORMED;
+    ++i;
+    int64_t sec = 0;
+    size_t nd = 0;
+    while (i < e && s[i] >= '0' && s[i] <= '9') {
+        sec = sec * 10 + (s[i] - '0');
+        ++i;
+        if (++nd > 12) return LineKind::MALFORMED;
+    }
+    if (nd == 0 || i >= e || s[i] != '.') return LineKind::MALFORMED;
+    ++i;
+    int64_t frac = 0;
+    size_t nf = 0;
+    while (i < e && s[i] >= '0' && s[i] <= '9') {
+        frac = frac * 10 + (s[i] - '0');
+        ++i;
+        if (++nf > 9) return LineKind::MALFORMED;
+    }
+    if (nf == 0 || i >= e || s[i] != ')') return LineKind::MALFORMED;
+    ++i;
+    for (size_t k = nf; k < 6; ++k) frac *= 10;
+    for (size_t k = 6; k < nf; ++k) frac /= 10;
+    // blank, IFACE, blank
+    if (i >= e || s[i] != ' ') return LineKind::MALFORMED;
+    while (i < e && s[i] == ' ') ++i;
+    size_t ifs = i;
+    while (i < e && !is_blank(s[i])) ++i;
+    if (i == ifs || i - ifs > 15 || i >= e) return LineKind::MALFORMED;
+    while (i < e && s[i] == ' ') ++i;
+    // ID#
+    size_t ids = i;
+    uint32_t id = 0;
+    while (i < e && s[i] != '#') {
+        int v = hexval(s[i]);
+        if (v < 0) return LineKind::MALFORMED;
+        id = (id << 4) | uint32_t(v);
+        ++i;
+        if (i - ids > 8) return LineKind::MALFORMED;
+    }
+    size_t idlen = i - ids;
+    if (i >= e || (idlen != 3 && idlen != 8)) return LineKind::MALFORMED;
+    ++i; // '#'
+    if (i < e && (s[i] == '#' || s[i] == 'R' || s[i] == 'r')) return LineKind::MALFORMED; // FD, RTR
+    Frame f;
+    if (idlen == 3) {
+        if (id > 0x7FF) return LineKind::MALFORMED;
+    } else if (id & 0x20000000u) {
+        f.is_error = true;
+        id &= 0x1FFFFFFFu;
+    } else {
+        if (id & 0xC0000000u) return LineKind::MALFORMED;
+        f.is_extended = true;
+    }
+    size_t hs = i;
+    while (i < e && hexval(s[i]) >= 0) ++i;
+    size_t nhex = i - hs;
+    if (i != e || (nhex & 1u) || nhex > 16) return LineKind::MALFORMED;
+    f.id = id;
+    f.dlc = uint8_t(nhex / 2);
+    for (size_t b = 0; b < f.dlc; ++b)
+        f.data[b] = uint8_t(hexval(s[hs + 2 * b]) << 4 | hexval(s[hs + 2 * b + 1]));
+    f.rx_us = sec * 1000000 + frac;
+    out = f;
+    return LineKind::FRAME;
+}
+
+namespace {
+
+class CandumpLogSource final : public FrameSource {
+public:
+    CandumpLogSource(const std::string& path, const ReplayOptions& opt)
+        : opt_(opt), name_("replay:" + path), path_(path)
+    {
+        gz_ = gzopen(path.c_str(), "rb");
+        if (!gz_)
+            throw std::runtime_error(path + ": cannot open replay log: " + std::strerror(errno));
+        if (!(opt_.speed > 0.0)) opt_.speed = 1.0;
+        stats_.interface_up = true;
+        read_next();
+    }
+    ~CandumpLogSource() override
+    {
+        if (gz_) gzclose(gz_);
+    }
+
+    size_t next_batch(Frame* out, size_t max, int timeout_ms) override
+    {
+        size_t n = 0;
+        if (!have_next_) {
+            mark_end();
+            at_end_wait(timeout_ms);
+            return 0;
+        }
+        if (!opt_.fast) {
+            if (start_mono_us_ < 0) {
+                start_mono_us_ = mono_us();
+                start_log_us_ = next_.rx_us;
+            }
+            int64_t due = due_mono_us(next_.rx_us);
+            int64_t wait = due - mono_us();
+            if (wait > 0) {
+                int64_t cap = int64_t(timeout_ms) * 1000;
+                sleep_us(wait < cap ? wait : cap);
+                if (due > mono_us()) return 0;
+            }
+        }
+        while (n < max && have_next_) {
+            if (!opt_.fast && due_mono_us(next_.rx_us) > mono_us()) break;
+            out[n++] = next_;
+            last_us_ = next_.rx_us;
+            read_next();
+        }
+        stats_.frames_read += int64_t(n);
+        if (!have_next_) mark_end();
+        return n;
+    }
+
+    int64_t now_us() const override
+    {
+        if (stats_.at_end) // after the end the bus is silent: log time runs on with the wall clock
+            return last_us_ + int64_t(double(mono_us() - end_mono_us_) * (opt_.fast ? 1.0 : opt_.speed));
+        if (opt_.fast || start_mono_us_ < 0) return last_us_;
+        int64_t t = start_log_us_ + int64_t(double(mono_us() - start_mono_us_) * opt_.speed);
+        if (have_next_ && t > next_.rx_us) t = next_.rx_us; // never ahead of an undelivered frame
+        return t > last_us_ ? t : last_us_;
+    }
+    const SourceStats& stats() const override { return stats_; }
+    const std::string& name() const override { return name_; }
+
+private:
+    int64_t due_mono_us(int64_t log_us) const
+    {
+        return start_mono_us_ + int64_t(double(log_us - start_log_us_) / opt_.speed);
+    }
+    static void sleep_us(int64_t us)
+    {
+        timespec ts{time_t(us / 1000000), long(us % 1000000) * 1000};
+        nanosleep(&ts, nullptr); // a signal cuts it short; the caller loops
+    }
+    void mark_end()
+    {
+        if (stats_.at_end) return;
+        stats_.at_end = true;
+        end_mono_us_ = mono_us();
+        std::fprintf(stderr, "dexmond: %s: end of log after %lld frames, %lld malformed lines\n", path_.c_str(),
+                     (long long)stats_.frames_read, (long long)stats_.malformed_lines);
+    }
+    void at_end_wait(int timeout_ms) { sleep_us(int64_t(timeout_ms) * 1000); }
+
+    // Next line into line_ (without its newline); false at the end of the file. A line
+    // longer than kMaxLineChars is consumed to its newline and reported as oversized.
+    bool next_line(std::string_view& line, bool& oversized)
+    {
+        oversized = false;
+        size_t have = 0; // bytes of the current line copied into line_
+        for (;;) {
+            if (pos_ == len_) {
+                if (!gz_) break;
+                int n = gzread(gz_, blk_, sizeof blk_);
+                if (n <= 0) {
+                    int err = 0;
+                    const char* msg = gzerror(gz_, &err);
+                    if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
+                        std::fprintf(stderr, "dexmond: %s: read error after line %lld: %s\n", path_.c_str(),
+                                     line_no_, msg);
+                    gzclose(gz_);
+                    gz_ = nullptr;
+                    break;
+                }
+                pos_ = 0;
+                len_ = size_t(n);
+            }
+            const char* b = blk_ + pos_;
+            const void* nl = std::memchr(b, '\n', len_ - pos_);
+            size_t take = nl ? size_t(static_cast<const char*>(nl) - b) : len_ - pos_;
+            if (!oversized) {
+                if (have + take > kMaxLineChars) {
+                    oversized = true;
+                } else {
+                    std::memcpy(line_ + have, b, take);
+                    have += take;
+                }
+            }
+            pos_ += take;
+            if (nl) {
+                ++pos_;
+                ++line_no_;
+                line = std::string_view(line_, have);
+                return true;
+            }
+        }
+        if (have == 0 && !oversized) return false;
+        ++line_no_; // a last line without newline
+        line = std::string_view(line_, have);
+        return true;
+    }
+
+    // Reads lines until one parses or the file ends.
+    void read_next()
+    {
+        have_next_ = false;
+        std::string_view line;
+        bool oversized = false;
+        while (next_line(line, oversized)) {
+            if (oversized) {
+                malformed("longer than the line limit");
+                continue;
+            }
+            Frame f;
+            LineKind k = parse_candump_line(line, f);
+            if (k == LineKind::IGNORED) continue;
+            if (k == LineKind::MALFORMED) {
+                malformed("does not parse");
+                continue;
+            }
+            next_ = f;
+            have_next_ = true;
+            return;
+        }
+    }
+    void malformed(const char* why)
+    {
+        ++stats_.malformed_lines;
+        if (stats_.malformed_lines <= 20 || stats_.malformed_lines % 1000 == 0)
+            std::fprintf(stderr, "dexmond: %s:%lld: malformed line dropped (%s; %lld so far)\n", path_.c_str(),
+                         (long long)line_no_, why, (long long)stats_.malformed_lines);
+    }
+
+    ReplayOptions opt_;
+    std::string name_, path_;
+    gzFile gz_ = nullptr;
+    char blk_[65536];
+    size_t pos_ = 0, len_ = 0;
+    char line_[kMaxLineChars];
+    long long line_no_ = 0;
+    Frame next_;
+    bool have_next_ = false;
+    int64_t last_us_ = 0;
+    int64_t start_mono_us_ = -1, start_log_us_ = 0, end_mono_us_ = 0;
+    SourceStats stats_;
+};
+
+} // namespace
+
+std::unique_ptr<FrameSource> open_candump_log(const std::string& path, const ReplayOptions& opt)
+{
+    return std::make_unique<CandumpLogSource>(path, opt);
+}
+
+} // namespace dexmon::can

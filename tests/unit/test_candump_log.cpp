@@ -1,0 +1,237 @@
+/* Unit test of the candump -l parser (table of good and bad lines) and of the replay
+ * source: exact frame and malformed-line counts on tests/data/bad_logs, .gz alike, pacing. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+
+#include <linux/can/error.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "dexmon/can/candump_log.hpp"
+
+using dexmon::can::Frame;
+using dexmon::can::LineKind;
+
+namespace {
+
+struct LineCase {
+    const char* line;
+    LineKind kind;
+    uint32_t id;
+    uint8_t dlc;
+    const char* data_hex; // expected bytes, as hex
+    int64_t rx_us;
+    bool is_error;
+    bool is_extended;
+};
+
+const LineCase kLines[] = {
+    {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607",
+     1702460000123456, false, false},
+    {"(1702460000.123456) can0 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false},
+    {"(1702460000.000001) vcan0 7FF#", LineKind::FRAME, 0x7FF, 0, "", 1702460000000001, false, false},
+    {"(1.5) vcan0 701#05", LineKind::FRAME, 0x701, 1, "05", 1500000, false, false},
+    {"(0.123456789) x 190#a0860100f811076f", LineKind::FRAME, 0x190, 8, "A0860100F811076F", 123456, false, false},
+    {"  (1702460000.100000) can0 080#0A \r\n", LineKind::FRAME, 0x080, 1, "0A", 1702460000100000, false, false},
+    {"(1702460000.100000) can0 20000040#0000000000000000", LineKind::FRAME, CAN_ERR_BUSOFF, 8,
+     "0000000000000000", 1702460000100000, true, false},
+    {"(1702460000.100000) can0 20000004#0010000000000000", LineKind::FRAME, CAN_ERR_CRTL, 8,
+     "0010000000000000", 1702460000100000, true, false},
+    {"(1702460000.100000) can0 12345678#00", LineKind::FRAME, 0x12345678, 1, "00", 1702460000100000, false, true},
+    {"", LineKind::IGNORED, 0, 0, "", 0, false, false},
+    {"   \t\r\n", LineKind::IGNORED, 0, 0, "", 0, false, false},
+    // malformed
+    {"(1702460000.0021", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#A0B1C2", LineKind::FRAME, 0x181, 3, "A0B1C2", 1702460000123456, false, false},
+    {"(1702460000.123456) can0 181#A0B1C", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"hello world", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"1702460000.123456 can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000123456) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(.123456) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.1234567890) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456)can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) averyveryverylongiface 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#00G0040039302300", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#000004003930239A11", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181##100000400393023C9", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#R8", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#0011_9", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 1810#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 81#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 800#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 G80#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 080#02 extra", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 080#02 R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 C0000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+};
+
+void hex_to_bytes(const char* hex, uint8_t* out)
+{
+    for (size_t i = 0; hex[2 * i]; ++i) {
+        unsigned v = 0;
+        std::sscanf(hex + 2 * i, "%2x", &v);
+        out[i] = uint8_t(v);
+    }
+}
+
+void test_candump_log_lines(void** state)
+{
+    (void)state;
+    for (const LineCase& c : kLines) {
+        Frame f;
+        f.id = 0xDEAD;
+        LineKind k = dexmon::can::parse_candump_line(c.line, f);
+        if (k != c.kind) fail_msg("line '%s': kind %d, want %d", c.line, int(k), int(c.kind));
+        if (k != LineKind::FRAME) {
+            assert_int_equal(f.id, 0xDEAD); // untouched on failure
+            continue;
+        }
+        assert_int_equal(f.id, c.id);
+        assert_int_equal(f.dlc, c.dlc);
+        uint8_t want[8] = {};
+        hex_to_bytes(c.data_hex, want);
+        assert_memory_equal(f.data, want, 8);
+        assert_true(f.rx_us == c.rx_us);
+        assert_int_equal(f.is_error, c.is_error);
+        assert_int_equal(f.is_extended, c.is_extended);
+    }
+}
+
+void test_candump_log_oversized_line(void** state)
+{
+    (void)state;
+    std::string ok = "(1702460000.123456) can0 181#A0B1C2D3E4F5A607";
+    Frame f;
+    assert_int_equal(int(dexmon::can::parse_candump_line(ok + std::string(dexmon::can::kMaxLineChars - ok.size(), ' '), f)),
+                     int(LineKind::FRAME));
+    assert_int_equal(int(dexmon::can::parse_candump_line(ok + std::string(dexmon::can::kMaxLineChars - ok.size() + 1, ' '), f)),
+                     int(LineKind::MALFORMED));
+}
+
+// The file tests/data/bad_logs/mixed.log (and its .gz) holds 4 frames, 1 blank line and 14
+// malformed lines (truncated, garbage, oversized, bad hex, 9 bytes, FD, 2 RTR, odd hex,
+// 4-digit id, id > 0x7FF, trailing text, no interface, binary bytes with a NUL); the last
+// line has no newline.
+void check_mixed(const char* path)
+{
+    dexmon::can::ReplayOptions opt;
+    opt.fast = true;
+    auto src = dexmon::can::open_candump_log(path, opt);
+    assert_string_equal(src->name().c_str(), (std::string("replay:") + path).c_str());
+    std::vector<Frame> got;
+    Frame buf[3];
+    for (int guard = 0; guard < 100 && !src->stats().at_end; ++guard) {
+        size_t n = src->next_batch(buf, 3, 10);
+        got.insert(got.end(), buf, buf + n);
+        if (n && !src->stats().at_end) assert_true(src->now_us() == buf[n - 1].rx_us); // fast: time = last frame
+        if (n && src->stats().at_end) assert_true(src->now_us() >= buf[n - 1].rx_us);      // then the wall clock runs on
+    }
+    assert_true(src->stats().at_end);
+    assert_int_equal(got.size(), 4);
+    assert_int_equal(src->stats().frames_read, 4);
+    assert_int_equal(src->stats().malformed_lines, 14);
+    const uint32_t ids[4] = {0x080, 0x181, CAN_ERR_BUSOFF, 0x080};
+    const int64_t ts[4] = {1702460000000000, 1702460000000150, 1702460000013000, 1702460000016000};
+    for (size_t i = 0; i < 4; ++i) {
+        assert_int_equal(got[i].id, ids[i]);
+        assert_true(got[i].rx_us == ts[i]);
+    }
+    assert_true(got[2].is_error);
+    assert_int_equal(got[3].data[0], 4);
+}
+
+void test_candump_log_bad_log_counts(void** state)
+{
+    (void)state;
+    check_mixed("tests/data/bad_logs/mixed.log");
+    check_mixed("tests/data/bad_logs/mixed.log.gz");
+}
+
+void test_candump_log_missing_file(void** state)
+{
+    (void)state;
+    try {
+        dexmon::can::open_candump_log("tests/data/bad_logs/no_such_file.log", {});
+        fail_msg("no exception");
+    } catch (const std::exception& e) {
+        assert_non_null(std::strstr(e.what(), "no_such_file.log"));
+    }
+}
+
+double mono_s()
+{
+    timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// 51 SYNC frames 10 ms apart (0.5 s of log): at --speed 5 the replay takes 0.1 s of wall
+// time, and now_us() never runs ahead of a frame not yet delivered; --fast takes ~0.
+void test_candump_log_pacing(void** state)
+{
+    (void)state;
+    char path[] = "/tmp/test_candump_log_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE* f = fdopen(fd, "w");
+    for (int i = 0; i <= 50; ++i) std::fprintf(f, "(1000.%06d) vcan0 080#%02X\n", i * 10000, i % 240 + 1);
+    std::fclose(f);
+    struct Case {
+        bool fast;
+        double speed, min_s, max_s;
+    } cases[] = {{false, 5.0, 0.095, 0.25}, {true, 1.0, 0.0, 0.05}};
+    for (const Case& c : cases) {
+        dexmon::can::ReplayOptions opt;
+        opt.fast = c.fast;
+        opt.speed = c.speed;
+        auto src = dexmon::can::open_candump_log(path, opt);
+        Frame buf[8];
+        size_t total = 0;
+        int64_t last = 0;
+        double t0 = mono_s();
+        while (!src->stats().at_end) {
+            size_t n = src->next_batch(buf, 8, 5);
+            for (size_t i = 0; i < n; ++i) {
+                assert_true(buf[i].rx_us >= last);
+                last = buf[i].rx_us;
+            }
+            total += n;
+            int64_t now = src->now_us();
+            assert_true(now >= last);
+            if (!src->stats().at_end) assert_true(now <= 1000000000 + int64_t(total) * 10000);
+        }
+        double dt = mono_s() - t0;
+        assert_int_equal(total, 51);
+        if (dt < c.min_s || dt > c.max_s) fail_msg("speed %g fast %d: %g s, want %g..%g", c.speed, c.fast, dt, c.min_s, c.max_s);
+    }
+    unlink(path);
+}
+
+} // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_candump_log_lines),
+        cmocka_unit_test(test_candump_log_oversized_line),
+        cmocka_unit_test(test_candump_log_bad_log_counts),
+        cmocka_unit_test(test_candump_log_missing_file),
+        cmocka_unit_test(test_candump_log_pacing),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
