@@ -102,7 +102,8 @@ enum class Severity { info, warning, critical };
 // One alarm after ISA-18.2: raise when the value crosses `threshold` (direction per alarm,
 // see deepsea_arm.yaml), clear when it is back by `deadband`; delays in seconds.
 // DEXTERITY_LOW has two levels: threshold = warning level, critical = critical level.
-// NEAR_SINGULAR: threshold = manipulability minimum (m^3), condition_max = J_v condition maximum.
+// NEAR_SINGULAR: threshold = manipulability minimum (m^3), condition_max = J_v condition maximum,
+// deadband relative (a fraction of each threshold). YAML keys carry units: warning_m, threshold_mpa...
 // Boolean alarms (SENSOR_STALE, NODE_LOST, CAN_BUS_OFF, CAN_ERROR_PASSIVE) have no threshold (NaN).
 struct AlarmConfig {
   bool enabled = true;

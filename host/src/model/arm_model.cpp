@@ -1,0 +1,259 @@
+// URDF (urdfdom) + Config -> ArmModel: walk the chain from the root to the tool link, merge
+// rigidly attached links into their moving body, check it is a 6-revolute serial chain.
+#include "dexmon/model/arm_model.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <vector>
+
+namespace dexmon {
+namespace {
+
+// Collects urdfdom's console_bridge errors so that they end up in one ConfigError.
+class CaptureErrors : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first.empty()) first = text;
+  }
+  std::string first;
+};
+
+struct Frame {  // pose of a frame in a body: x_body = R x + p
+  Mat3 R = Mat3::Identity();
+  Vec3 p = Vec3::Zero();
+  Frame operator*(const Frame& b) const { return {R * b.R, R * b.p + p}; }
+};
+
+Frame to_frame(const urdf::Pose& pose) {
+  Frame f;
+  const Eigen::Quaterniond q(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
+  f.R = q.normalized().toRotationMatrix();
+  f.p = Vec3(pose.position.x, pose.position.y, pose.position.z);
+  return f;
+}
+
+bool moves(const urdf::Joint& j) {
+  return j.type != urdf::Joint::FIXED;
+}
+
+const char* type_name(int t) {
+  switch (t) {
+    case urdf::Joint::REVOLUTE: return "revolute";
+    case urdf::Joint::CONTINUOUS: return "continuous";
+    case urdf::Joint::PRISMATIC: return "prismatic";
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    case urdf::Joint::FIXED: return "fixed";
+    default: return "unknown";
+  }
+}
+
+// Accumulates rigid bodies (mass, first moment, inertia about the body origin).
+struct Accum {
+  double m = 0;
+  Vec3 mc = Vec3::Zero();
+  Mat3 I_o = Mat3::Zero();  // about the body frame origin
+  void add(double mass, const Vec3& c, const Mat3& I_c) {
+    m += mass;
+    mc += mass * c;
+    I_o += I_c + mass * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());
+  }
+  Vec3 com() const { return m > 0 ? Vec3(mc / m) : Vec3::Zero(); }
+  Mat3 I_com() const {
+    const Vec3 c = com();
+    return I_o - m * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());
+  }
+};
+
+class Builder {
+ public:
+  Builder(const std::string& file, const Config& cfg, const urdf::ModelInterface& urdf)
+      : file_(file), cfg_(cfg), urdf_(urdf) {}
+
+  [[noreturn]] void fail(const std::string& msg) const { throw ConfigError(file_ + ": " + msg); }
+
+  // Adds `link` (at pose T in body `body`) and everything rigidly attached to it off the chain.
+  void add_rigid(const urdf::Link& link, const Frame& T, int body, const std::vector<const urdf::Link*>& path) {
+    if (link.inertial && body >= 0) {
+      const urdf::Inertial& in = *link.inertial;
+      const Frame Ti = T * to_frame(in.origin);
+      Mat3 I;
+      I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      rigid_[body].add(in.mass, Ti.p, Ti.R * I * Ti.R.transpose());
+      link_com_[body].add(in.mass, Ti.p, Mat3::Zero());
+    }
+    for (const auto& j : link.child_joints) {
+      const urdf::Link* child = urdf_.getLink(j->child_link_name).get();
+      bool on_path = false;
+      for (const urdf::Link* l : path) on_path |= (l == child);
+      if (on_path) continue;
+      if (moves(*j))
+        fail("joint '" + j->name + "' (" + type_name(j->type) + ") branches off the chain at link '" +
+             link.name + "': not a serial chain to '" + cfg_.tool_link + "'");
+      add_rigid(*child, T * to_frame(j->parent_to_joint_origin_transform), body, path);
+    }
+  }
+
+  ArmModel build() {
+    ArmModel m;
+    m.urdf_path = file_;
+    m.robot_name = urdf_.getName();
+    const urdf::LinkConstSharedPtr tool = urdf_.getLink(cfg_.tool_link);
+    if (!tool) fail("no link '" + cfg_.tool_link + "' (the tool frame, tool_link in the YAML)");
+
+    // Path root -> tool.
+    std::vector<const urdf::Link*> path;
+    for (const urdf::Link* l = tool.get(); l; ) {
+      path.insert(path.begin(), l);
+      if (!l->parent_joint) break;
+      l = urdf_.getLink(l->parent_joint->parent_link_name).get();
+    }
+    int n_moving = 0;
+    for (size_t i = 1; i < path.size(); ++i) {
+      const urdf::Joint& j = *path[i]->parent_joint;
+      if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) ++n_moving;
+      else if (j.type != urdf::Joint::FIXED)
+        fail("joint '" + j.name + "' is " + type_name(j.type) +
+             ": only revolute (or continuous) and fixed joints are supported");
+    }
+    if (n_moving != kJoints)
+      fail(std::to_string(n_moving) + " revolute joints between root link '" + path.front()->name +
+           "' and '" + cfg_.tool_link + "', needs exactly 6");
+
+    // Walk: T = pose of the current link in the current body (-1 = base/world).
+    int body = -1;
+    Frame T;
+    for (size_t i = 0; i < path.size(); ++i) {
+      const urdf::Link& link = *path[i];
+      if (i > 0) {
+        const urdf::Joint& j = *link.parent_joint;
+        const Frame origin = T * to_frame(j.parent_to_joint_origin_transform);
+        if (moves(j)) {
+          ++body;
+          m.joint_R[body] = origin.R;
+          m.joint_p_m[body] = origin.p;
+          if (body > 0) m.seg_end_m[body - 1] = origin.p;
+          const Vec3 ax(j.axis.x, j.axis.y, j.axis.z);
+          if (!(ax.norm() > 1e-12)) fail("joint '" + j.name + "': zero axis");
+          m.axis[body] = ax.normalized();
+          m.joint_names[body] = j.name;
+          m.link_names[body] = link.name;
+          if (j.type == urdf::Joint::CONTINUOUS || !j.limits) {
+            m.q_min_rad[body] = -std::numeric_limits<double>::infinity();
+            m.q_max_rad[body] = std::numeric_limits<double>::infinity();
+          } else {
+            if (!(j.limits->lower <= j.limits->upper))
+              fail("joint '" + j.name + "': limit lower " + std::to_string(j.limits->lower) +
+                   " is above upper " + std::to_string(j.limits->upper));
+            m.q_min_rad[body] = j.limits->lower;
+            m.q_max_rad[body] = j.limits->upper;
+          }
+          T = Frame();
+        } else {
+          T = origin;
+        }
+      }
+      add_rigid(link, T, body, path);
+    }
+    // T is now the tool link's pose in body 5.
+    m.tool_R = T.R;
+    m.tool_p_m = T.p;
+    m.seg_end_m[kJoints - 1] = T.p;
+
+    for (int k = 0; k < kJoints; ++k) {
+      Accum a = rigid_[k];
+      if (!(a.m > 0))
+        fail("link '" + m.link_names[k] + "' (moved by joint '" + m.joint_names[k] +
+             "') has no mass: the inertia matrix would be singular");
+      if (cfg_.links.mass_kg) {  // override: scale mass and inertia, keep the COM
+        const double s = (*cfg_.links.mass_kg)[k] / a.m;
+        a.m *= s;
+        a.mc *= s;
+        a.I_o *= s;
+      }
+      m.volume_m3[k] = cfg_.links.volume_m3[k];
+      m.cob_m[k] = link_com_[k].com();
+      m.radius_m[k] = cfg_.links.radius_m[k];
+      if (k == kJoints - 1) {
+        a.add(cfg_.payload.mass_kg, m.tool_p_m, Mat3::Zero());
+        const double v = m.volume_m3[k] + cfg_.payload.volume_m3;
+        if (v > 0) m.cob_m[k] = (m.volume_m3[k] * m.cob_m[k] + cfg_.payload.volume_m3 * m.tool_p_m) / v;
+        m.volume_m3[k] = v;
+      }
+      m.mass_kg[k] = a.m;
+      m.com_m[k] = a.com();
+      const Mat3 I = a.I_com();
+      m.inertia_com_kg_m2[k] = 0.5 * (I + I.transpose());
+    }
+    m.quad_points = cfg_.hydrodynamics.quadrature_points;
+    gauss_legendre_01(m.quad_points, m.quad_s.data(), m.quad_w.data());
+    return m;
+  }
+
+ private:
+  std::string file_;
+  const Config& cfg_;
+  const urdf::ModelInterface& urdf_;
+  std::array<Accum, kJoints> rigid_;
+  std::array<Accum, kJoints> link_com_;  // mass-weighted COM of the URDF links (buoyancy centre)
+};
+
+std::mutex g_console_mutex;  // console_bridge's output handler is process-global
+
+}  // namespace
+
+void gauss_legendre_01(int n, double* s, double* w) {
+  // Roots of P_n by Newton from the Chebyshev guess, mapped from [-1, 1] to [0, 1].
+  for (int i = 0; i < n; ++i) {
+    double x = std::cos(M_PI * (i + 0.75) / (n + 0.5));
+    double dp = 1;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = x;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (x * p1 - p0) / (x * x - 1);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::fabs(dx) < 1e-16) break;
+    }
+    {  // final derivative at the converged root
+      double p0 = 1, p1 = x;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (x * p1 - p0) / (x * x - 1);
+    }
+    s[i] = 0.5 * (1 - x);  // ascending in s
+    w[i] = 1.0 / ((1 - x * x) * dp * dp);  // = (2 / ((1-x^2) P_n'^2)) / 2
+  }
+}
+
+ArmModel load_arm_model(const std::string& urdf_path, const Config& cfg) {
+  if (!std::ifstream(urdf_path).good()) throw ConfigError(urdf_path + ": cannot open the file");
+  urdf::ModelInterfaceSharedPtr urdf;
+  std::string urdf_error;
+  {
+    std::lock_guard<std::mutex> lock(g_console_mutex);
+    CaptureErrors capture;
+    console_bridge::useOutputHandler(&capture);
+    urdf = urdf::parseURDFFile(urdf_path);
+    console_bridge::restorePreviousOutputHandler();
+    urdf_error = capture.first;
+  }
+  if (!urdf)
+    throw ConfigError(urdf_path + ": not a valid URDF" + (urdf_error.empty() ? "" : ": " + urdf_error));
+  return Builder(urdf_path, cfg, *urdf).build();
+}
+
+}  // namespace dexmon
