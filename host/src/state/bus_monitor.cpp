@@ -1,0 +1,167 @@
+// BusMonitor: E2E verdicts and counts per id, SYNC check, nodes, CAN error state.
+#include "dexmon/state/bus_monitor.hpp"
+
+#include <linux/can/error.h>
+
+namespace dexmon::state {
+
+const std::array<uint16_t, kNumIds> kProtocolIds = {
+    0x080, 0x181, 0x182, 0x183, 0x184, 0x185, 0x186, 0x281, 0x282, 0x283, 0x284,
+    0x285, 0x286, 0x190, 0x701, 0x702, 0x703, 0x704, 0x705, 0x706, 0x710};
+const std::array<uint8_t, kNumNodes> kNodeIds = {1, 2, 3, 4, 5, 6, 16};
+
+int id_slot(uint16_t id) noexcept
+{
+    if (id == 0x080) return 0;
+    if (id >= 0x181 && id <= 0x186) return 1 + (id - 0x181);
+    if (id >= 0x281 && id <= 0x286) return 7 + (id - 0x281);
+    if (id == 0x190) return 13;
+    if (id >= 0x701 && id <= 0x706) return 14 + (id - 0x701);
+    if (id == 0x710) return 20;
+    return -1;
+}
+
+int node_slot(uint8_t node) noexcept
+{
+    if (node >= 1 && node <= 6) return node - 1;
+    if (node == 16) return 6;
+    return -1;
+}
+
+void BusMonitor::reset_nodes()
+{
+    nmt_.fill(-1);
+    hb_seen_.fill(false);
+    last_hb_us_.fill(0);
+}
+
+void BusMonitor::start(int64_t now_us) noexcept
+{
+    if (started_) return;
+    started_ = true;
+    start_us_ = now_us;
+}
+
+namespace {
+void count(IdCounts& c, dxm_e2e_verdict_t v, uint8_t lost)
+{
+    switch (v) {
+    case DXM_E2E_OK: ++c.ok; break;
+    case DXM_E2E_OK_SOME_LOST:
+        ++c.ok_some_lost;
+        c.lost += lost;
+        break;
+    case DXM_E2E_REPEATED: ++c.repeated; break;
+    case DXM_E2E_WRONG_CRC: ++c.wrong_crc; break;
+    case DXM_E2E_INVALID: ++c.invalid; break;
+    }
+}
+bool nmt_known(uint8_t s)
+{
+    return s == DXM_NMT_BOOTUP || s == DXM_NMT_STOPPED || s == DXM_NMT_OPERATIONAL || s == DXM_NMT_PRE_OPERATIONAL;
+}
+} // namespace
+
+Event BusMonitor::on_frame(const can::Frame& f) noexcept
+{
+    start(f.rx_us);
+    ++frames_total_;
+    Event ev;
+    if (f.is_error) {
+        ++error_frames_;
+        if (f.id & CAN_ERR_CRTL) {
+            uint8_t c = f.data[1];
+            if (c & CAN_ERR_CRTL_RX_OVERFLOW) ++ctrl_overflows_;
+            if (c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE))
+                bus_state_ = BusState::ERROR_PASSIVE;
+            else if (c & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING))
+                bus_state_ = BusState::ERROR_WARNING;
+            else if (c & CAN_ERR_CRTL_ACTIVE)
+                bus_state_ = BusState::ERROR_ACTIVE;
+        }
+        if (f.id & CAN_ERR_RESTARTED) bus_state_ = BusState::ERROR_ACTIVE;
+        if (f.id & CAN_ERR_BUSOFF) bus_state_ = BusState::BUS_OFF;
+        return ev;
+    }
+    if (bus_state_ == BusState::UNKNOWN || bus_state_ == BusState::BUS_OFF) bus_state_ = BusState::ERROR_ACTIVE;
+    int slot = f.is_extended ? -1 : id_slot(uint16_t(f.id));
+    if (slot < 0) {
+        ++unknown_;
+        return ev;
+    }
+    dxm_frame_t df;
+    df.id = uint16_t(f.id);
+    df.dlc = f.dlc;
+    for (int i = 0; i < 8; ++i) df.data[i] = f.data[i];
+    dxm_class_t cls = dxm_classify(df.id);
+    ev.kind = cls.kind;
+    ev.index = cls.index;
+    switch (cls.kind) {
+    case DXM_KIND_SYNC: {
+        if (dxm_unpack_sync(&df, &ev.sync) != DXM_OK) {
+            ev.verdict = DXM_E2E_INVALID;
+        } else if (last_sync_ == 0) {
+            ev.verdict = DXM_E2E_OK;
+        } else {
+            int c = ev.sync.counter, l = last_sync_;
+            int delta = ((c - l) % 240 + 240) % 240;
+            if (delta == 0)
+                ev.verdict = DXM_E2E_REPEATED;
+            else if (delta == 1)
+                ev.verdict = DXM_E2E_OK;
+            else {
+                ev.verdict = DXM_E2E_OK_SOME_LOST;
+                ev.lost = uint8_t(delta - 1);
+            }
+        }
+        if (dxm_e2e_accepted(ev.verdict)) last_sync_ = ev.sync.counter;
+        break;
+    }
+    case DXM_KIND_HEARTBEAT:
+        ev.verdict = dxm_unpack_heartbeat(&df, &ev.heartbeat) == DXM_OK && nmt_known(ev.heartbeat.nmt_state)
+                         ? DXM_E2E_OK
+                         : DXM_E2E_INVALID;
+        if (ev.verdict == DXM_E2E_OK) {
+            int n = node_slot(ev.index);
+            if (n >= 0) {
+                hb_seen_[n] = true;
+                last_hb_us_[n] = f.rx_us;
+                nmt_[n] = int8_t(ev.heartbeat.nmt_state);
+            }
+        }
+        break;
+    default: // protected frames
+        ev.verdict = dxm_e2e_check(&e2e_[slot], &df, &ev.lost);
+        if (dxm_e2e_accepted(ev.verdict)) {
+            int rc = DXM_OK;
+            if (cls.kind == DXM_KIND_JOINT_STATE) rc = dxm_unpack_joint_state(&df, &ev.joint_state);
+            if (cls.kind == DXM_KIND_JOINT_MOTOR) rc = dxm_unpack_joint_motor(&df, &ev.joint_motor);
+            if (cls.kind == DXM_KIND_PRESSURE) rc = dxm_unpack_pressure(&df, &ev.pressure);
+            if (rc != DXM_OK) ev.verdict = DXM_E2E_INVALID; // cannot happen after a good E2E check
+        }
+        break;
+    }
+    ev.accepted = dxm_e2e_accepted(ev.verdict);
+    count(counts_[slot], ev.verdict, ev.lost);
+    return ev;
+}
+
+int64_t BusMonitor::node_lost_at_us(int slot) const noexcept
+{
+    return (hb_seen_[slot] ? last_hb_us_[slot] : start_us_) + node_lost_us_;
+}
+
+bool BusMonitor::node_lost(int slot, int64_t now_us) const noexcept
+{
+    if (!started_) return false;
+    return now_us > node_lost_at_us(slot);
+}
+
+int64_t BusMonitor::e2e_errors() const noexcept
+{
+    int64_t n = 0;
+    for (const IdCounts& c : counts_) n += c.dropped() + c.lost;
+    return n;
+}
+
+} // namespace dexmon::state

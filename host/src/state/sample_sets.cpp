@@ -1,0 +1,222 @@
+// SampleAssembler: SYNC / arrival grouping, staleness, encoder mapping, q-double-dot filter.
+#include "dexmon/state/sample_sets.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace dexmon::state {
+
+AssemblerParams assembler_params(const Config& cfg)
+{
+    AssemblerParams p;
+    const BusConfig& b = cfg.bus;
+    p.sync_period_us = std::llround(b.sync_period_s * 1e6);
+    p.joint_stale_us = std::llround(b.joint_stale_periods * b.sync_period_s * 1e6);
+    p.pressure_stale_us = std::llround(b.pressure_stale_s * 1e6);
+    p.partial_after_us = std::llround(b.partial_after_periods * b.sync_period_s * 1e6);
+    p.motor_stale_us = 3 * DXM_MOTOR_EVERY_N_SYNC * p.sync_period_us;
+    p.no_sync_after_us = p.joint_stale_us;
+    p.offset_rad = cfg.encoders.offset_rad;
+    p.sign = cfg.encoders.sign;
+    return p;
+}
+
+void SampleAssembler::start(int64_t now_us) noexcept
+{
+    if (started_) return;
+    started_ = true;
+    start_us_ = now_us;
+}
+
+int64_t SampleAssembler::joint_stale_at_us(int j) const noexcept
+{
+    return (latest_[j].seen ? latest_[j].rx_us : start_us_) + p_.joint_stale_us;
+}
+
+int64_t SampleAssembler::pressure_stale_at_us() const noexcept
+{
+    return (pressure_seen_ ? pressure_rx_us_ : start_us_) + p_.pressure_stale_us;
+}
+
+bool SampleAssembler::joint_stale(int j, int64_t now_us) const noexcept
+{
+    return started_ && now_us > joint_stale_at_us(j);
+}
+
+bool SampleAssembler::pressure_stale(int64_t now_us) const noexcept
+{
+    return started_ && now_us > pressure_stale_at_us();
+}
+
+void SampleAssembler::open(int64_t t_us, int32_t counter) noexcept
+{
+    open_ = true;
+    open_t_us_ = t_us;
+    open_counter_ = counter;
+    open_mask_ = 0;
+}
+
+void SampleAssembler::close(int64_t closed_us, int64_t trigger_rx_us, SampleSet& out) noexcept
+{
+    out.t_us = open_t_us_;
+    out.closed_us = closed_us;
+    out.trigger_rx_us = trigger_rx_us;
+    out.sync_counter = open_counter_;
+    out.present_mask = open_mask_;
+    out.partial = open_mask_ != (1u << kJoints) - 1;
+    uint32_t reasons = out.partial ? uint32_t(kInvalidPartialSet) : 0u;
+    for (int j = 0; j < kJoints; ++j) {
+        JointSample s = latest_[j];
+        s.present = (open_mask_ >> j) & 1u;
+        s.stale = closed_us > joint_stale_at_us(j);
+        s.qdd_rad_s2 = qdd_[j];
+        if (s.stale) s.flags |= kFlagStale;
+        if (!s.motor_seen || closed_us - motor_rx_us_[j] > p_.motor_stale_us) s.flags |= kFlagMotorStale;
+        if (s.stale) reasons |= kInvalidJointStale;
+        if (!s.seen) reasons |= kInvalidNoData;
+        if (s.flags & kFlagEncoderFault) reasons |= kInvalidEncoderFault;
+        out.joints[j] = s;
+    }
+    out.pressure_pa = pressure_pa_;
+    out.oil_temp_c = oil_temp_c_;
+    out.pressure_seen = pressure_seen_;
+    out.pressure_stale = closed_us > pressure_stale_at_us();
+    out.pressure_fault = pressure_fault_;
+    if (out.pressure_stale) reasons |= kInvalidPressureStale;
+    if (!pressure_seen_) reasons |= kInvalidNoData;
+    if (pressure_fault_) reasons |= kInvalidPressureFault;
+    out.invalid_reasons = reasons;
+    ++sets_;
+    if (out.partial) ++partial_sets_;
+    open_ = false;
+}
+
+bool SampleAssembler::on_sync(uint8_t counter, int64_t rx_us, SampleSet& out) noexcept
+{
+    start(rx_us);
+    bool closed = false;
+    if (open_) {
+        close(rx_us, 0, out);
+        closed = true;
+    }
+    mode_ = Mode::SYNC;
+    any_sync_ = true;
+    last_sync_us_ = rx_us;
+    first_js_us_ = -1;
+    open(rx_us, counter);
+    return closed;
+}
+
+void SampleAssembler::store_joint(uint8_t joint, const dxm_joint_state_t& js, int64_t rx_us) noexcept
+{
+    int j = joint - 1;
+    JointSample& s = latest_[j];
+    double sign = p_.sign[j] < 0 ? -1.0 : 1.0;
+    s.q_rad = sign * (dxm_counts_to_rad(js.position_counts) - p_.offset_rad[j]);
+    s.qd_rad_s = sign * dxm_velocity_to_rad_s(js.velocity_e4rad_s);
+    uint16_t keep = s.flags & (kFlagOvercurrent | kFlagDriverFault);
+    s.flags = keep | (js.encoder_fault ? kFlagEncoderFault : 0) | (js.motor_enabled ? kFlagMotorEnabled : 0) |
+              (js.over_temperature ? kFlagOverTemperature : 0) | (js.limit_switch ? kFlagLimitSwitch : 0);
+    s.seen = true;
+    s.rx_us = rx_us;
+    // sample time: the SYNC instant when the frame belongs to a SYNC set, else its arrival
+    int64_t t = (open_ && mode_ == Mode::SYNC) ? open_t_us_ : rx_us;
+    sample_t_us_[j] = t;
+    if (have_prev_[j]) {
+        int64_t dt_us = t - prev_t_us_[j];
+        if (dt_us == 0) return; // a repeat within one set: keep the estimate
+        if (dt_us > 0 && dt_us <= p_.joint_stale_us) {
+            double dt = double(dt_us) * 1e-6;
+            double raw = (s.qd_rad_s - prev_qd_[j]) / dt;
+            double tau = 1.0 / (2.0 * M_PI * p_.qdd_cutoff_hz);
+            qdd_[j] += dt / (dt + tau) * (raw - qdd_[j]);
+        } else {
+            qdd_[j] = 0.0;
+        }
+    }
+    have_prev_[j] = true;
+    prev_qd_[j] = s.qd_rad_s;
+    prev_t_us_[j] = t;
+}
+
+bool SampleAssembler::on_joint_state(uint8_t joint, const dxm_joint_state_t& js, int64_t rx_us,
+                                     SampleSet& out) noexcept
+{
+    start(rx_us);
+    if (joint < 1 || joint > kJoints) return false;
+    uint8_t bit = uint8_t(1u << (joint - 1));
+    if (mode_ == Mode::UNKNOWN && first_js_us_ < 0) first_js_us_ = rx_us;
+    bool closed = false;
+    if (mode_ == Mode::ARRIVAL) {
+        if (open_ && ((open_mask_ & bit) || rx_us - open_t_us_ >= p_.sync_period_us / 2)) {
+            close(rx_us, 0, out);
+            closed = true;
+        }
+        if (!open_) open(rx_us, -1);
+    }
+    if (!open_) { // SYNC mode between sets, or UNKNOWN: keep the value only
+        ++orphans_;
+        store_joint(joint, js, rx_us);
+        return closed;
+    }
+    store_joint(joint, js, rx_us);
+    open_mask_ |= bit;
+    if (open_mask_ == (1u << kJoints) - 1) {
+        close(rx_us, rx_us, out);
+        return true; // (closed is false here: a set just opened by a repeat cannot be full)
+    }
+    return closed;
+}
+
+void SampleAssembler::on_joint_motor(uint8_t joint, const dxm_joint_motor_t& jm, int64_t rx_us) noexcept
+{
+    start(rx_us);
+    if (joint < 1 || joint > kJoints) return;
+    int j = joint - 1;
+    JointSample& s = latest_[j];
+    double sign = p_.sign[j] < 0 ? -1.0 : 1.0;
+    s.motor_current_a = sign * dxm_current_to_a(jm.current_ma);
+    s.motor_speed_rad_s = sign * dxm_motor_speed_to_rad_s(jm.speed_e1rad_s);
+    s.winding_temp_c = dxm_winding_temp_to_c(jm.winding_temp_e1c);
+    s.motor_seen = true;
+    s.flags = uint16_t((s.flags & ~(kFlagOvercurrent | kFlagDriverFault)) | (jm.overcurrent ? kFlagOvercurrent : 0) |
+                       (jm.driver_fault ? kFlagDriverFault : 0));
+    motor_rx_us_[j] = rx_us;
+}
+
+void SampleAssembler::on_pressure(const dxm_pressure_t& pr, int64_t rx_us) noexcept
+{
+    start(rx_us);
+    pressure_seen_ = true;
+    pressure_pa_ = dxm_kpa_to_pa(pr.pressure_kpa);
+    oil_temp_c_ = dxm_oil_temp_to_c(pr.oil_temp_e2c);
+    pressure_fault_ = pr.sensor_fault || pr.over_range;
+    pressure_rx_us_ = rx_us;
+}
+
+int64_t SampleAssembler::next_deadline_us() const noexcept
+{
+    int64_t d = std::numeric_limits<int64_t>::max();
+    if (open_) d = open_t_us_ + p_.partial_after_us;
+    if (mode_ == Mode::SYNC && last_sync_us_ + p_.no_sync_after_us + 1 < d) d = last_sync_us_ + p_.no_sync_after_us + 1;
+    if (mode_ == Mode::UNKNOWN && first_js_us_ >= 0 && first_js_us_ + p_.no_sync_after_us + 1 < d)
+        d = first_js_us_ + p_.no_sync_after_us + 1;
+    return d;
+}
+
+bool SampleAssembler::advance(int64_t now_us, SampleSet& out) noexcept
+{
+    start(now_us);
+    for (;;) {
+        int64_t d = next_deadline_us();
+        if (d > now_us) return false;
+        if (open_ && d == open_t_us_ + p_.partial_after_us) {
+            close(d, 0, out);
+            return true;
+        }
+        mode_ = Mode::ARRIVAL; // SYNC gone, or never there while JOINT_STATE arrives
+        first_js_us_ = -1;
+    }
+}
+
+} // namespace dexmon::state

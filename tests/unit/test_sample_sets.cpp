@@ -1,0 +1,436 @@
+/* Unit test of the bus monitor and the sample-set assembler on frames packed with the
+ * firmware codecs: SYNC grouping, partial sets, staleness timeouts to the microsecond,
+ * arrival grouping without SYNC, encoder offset/sign, the q-double-dot filter, and exact
+ * E2E counts per id on a stream with injected CRC errors, losses and repeats. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+
+#include <cmath>
+#include <vector>
+
+#include "dexmon/state/bus_monitor.hpp"
+#include "dexmon/state/sample_sets.hpp"
+
+using namespace dexmon::state;
+using dexmon::can::Frame;
+
+namespace {
+
+constexpr int64_t T0 = 1702460000000000; // us
+
+Frame to_frame(const dxm_frame_t& d, int64_t t)
+{
+    Frame f;
+    f.id = d.id;
+    f.dlc = d.dlc;
+    for (int i = 0; i < 8; ++i) f.data[i] = d.data[i];
+    f.rx_us = t;
+    return f;
+}
+
+// Per-id alive counters, as the nodes keep them.
+struct Bus {
+    uint8_t sync = 0;
+    uint8_t js[7] = {}, jm[7] = {}, pr = 0;
+    Frame sync_f(int64_t t)
+    {
+        sync = uint8_t(sync % 240 + 1);
+        dxm_sync_t s{sync};
+        dxm_frame_t d;
+        assert_int_equal(dxm_pack_sync(&s, &d), 0);
+        return to_frame(d, t);
+    }
+    Frame js_f(int j, int32_t counts, int16_t vel, int64_t t, bool enc_fault = false)
+    {
+        dxm_joint_state_t s{};
+        s.position_counts = counts;
+        s.velocity_e4rad_s = vel;
+        s.counter = js[j];
+        s.encoder_fault = enc_fault;
+        s.motor_enabled = true;
+        js[j] = dxm_counter_next(js[j]);
+        dxm_frame_t d;
+        assert_int_equal(dxm_pack_joint_state(uint8_t(j), &s, &d), 0);
+        return to_frame(d, t);
+    }
+    Frame jm_f(int j, int16_t ma, int64_t t)
+    {
+        dxm_joint_motor_t m{};
+        m.current_ma = ma;
+        m.speed_e1rad_s = 100;
+        m.winding_temp_e1c = 400;
+        m.counter = jm[j];
+        jm[j] = dxm_counter_next(jm[j]);
+        dxm_frame_t d;
+        assert_int_equal(dxm_pack_joint_motor(uint8_t(j), &m, &d), 0);
+        return to_frame(d, t);
+    }
+    Frame pr_f(uint32_t kpa, int16_t temp, int64_t t, bool fault = false)
+    {
+        dxm_pressure_t p{};
+        p.pressure_kpa = kpa;
+        p.oil_temp_e2c = temp;
+        p.counter = pr;
+        p.sensor_fault = fault;
+        pr = dxm_counter_next(pr);
+        dxm_frame_t d;
+        assert_int_equal(dxm_pack_pressure(&p, &d), 0);
+        return to_frame(d, t);
+    }
+    Frame hb_f(int node, int64_t t)
+    {
+        dxm_heartbeat_t h{DXM_NMT_OPERATIONAL};
+        dxm_frame_t d;
+        assert_int_equal(dxm_pack_heartbeat(uint8_t(node), &h, &d), 0);
+        return to_frame(d, t);
+    }
+};
+
+// What the daemon core does with frames, without the model: monitor, then assembler.
+struct Harness {
+    BusMonitor mon;
+    SampleAssembler as;
+    std::vector<SampleSet> sets;
+    explicit Harness(const AssemblerParams& p = {}) : as(p) {}
+    void advance(int64_t t)
+    {
+        SampleSet s;
+        while (as.advance(t, s)) sets.push_back(s);
+    }
+    void feed(const Frame& f)
+    {
+        advance(f.rx_us);
+        Event ev = mon.on_frame(f);
+        if (!ev.accepted) return;
+        SampleSet s;
+        bool got = false;
+        switch (ev.kind) {
+        case DXM_KIND_SYNC: got = as.on_sync(ev.sync.counter, f.rx_us, s); break;
+        case DXM_KIND_JOINT_STATE: got = as.on_joint_state(ev.index, ev.joint_state, f.rx_us, s); break;
+        case DXM_KIND_JOINT_MOTOR: as.on_joint_motor(ev.index, ev.joint_motor, f.rx_us); break;
+        case DXM_KIND_PRESSURE: as.on_pressure(ev.pressure, f.rx_us); break;
+        default: break;
+        }
+        if (got) sets.push_back(s);
+    }
+};
+
+// One SYNC period at t: SYNC, then joints in `mask` 100 us apart from t + 100 us.
+void period(Harness& h, Bus& b, int64_t t, uint8_t mask = 0x3F, bool with_sync = true)
+{
+    if (with_sync) h.feed(b.sync_f(t));
+    for (int j = 1; j <= 6; ++j)
+        if (mask & (1u << (j - 1))) h.feed(b.js_f(j, 262144 * (j % 2 ? 1 : -1), int16_t(1000 * j), t + 100 * j));
+}
+
+void test_sample_sets_sync_grouping(void** state)
+{
+    (void)state;
+    AssemblerParams p;
+    p.offset_rad[1] = 0.1;   // joint 2
+    p.sign[2] = -1;          // joint 3
+    Harness h(p);
+    Bus b;
+    h.feed(b.pr_f(45000, 250, T0 - 500));
+    for (int k = 0; k < 3; ++k) period(h, b, T0 + 2000 * k);
+    assert_int_equal(h.sets.size(), 3);
+    for (int k = 0; k < 3; ++k) {
+        const SampleSet& s = h.sets[size_t(k)];
+        assert_true(s.t_us == T0 + 2000 * k);
+        assert_true(s.closed_us == T0 + 2000 * k + 600); // the sixth joint completes it
+        assert_true(s.trigger_rx_us == s.closed_us);
+        assert_int_equal(s.sync_counter, k + 1);
+        assert_false(s.partial);
+        assert_int_equal(s.present_mask, 0x3F);
+        assert_int_equal(s.invalid_reasons, 0);
+        assert_true(std::fabs(s.pressure_pa - 45e6) < 1e-6);
+        assert_true(std::fabs(s.oil_temp_c - 2.5) < 1e-12);
+    }
+    const SampleSet& s = h.sets[2];
+    // 262144 counts = pi/2; joint 2 = -(pi/2) - 0.1; joint 3 = -(+pi/2)
+    assert_true(std::fabs(s.joints[0].q_rad - M_PI / 2) < 1e-12);
+    assert_true(std::fabs(s.joints[1].q_rad - (-M_PI / 2 - 0.1)) < 1e-12);
+    assert_true(std::fabs(s.joints[2].q_rad - (-M_PI / 2)) < 1e-12);
+    assert_true(std::fabs(s.joints[2].qd_rad_s - (-0.3)) < 1e-12);
+    assert_true(std::fabs(s.joints[5].qd_rad_s - 0.6) < 1e-12);
+    assert_int_equal(s.joints[0].flags, kFlagMotorEnabled | kFlagMotorStale); // no JOINT_MOTOR yet
+    assert_true(h.as.sync_present());
+    assert_int_equal(h.as.sets(), 3);
+    assert_int_equal(h.as.partial_sets(), 0);
+}
+
+struct PartialCase {
+    const char* name;
+    uint8_t masks[4];     // joints sent in periods 0..3
+    bool sync[4];         // SYNC sent in period k
+    size_t n_sets;
+    // expected per set
+    int64_t t_off[4], closed_off[4];
+    uint8_t present[4];
+    uint32_t reasons[4];
+};
+
+// Pressure is fresh throughout; times relative to T0; periods 2000 us apart; the stream
+// ends after period 3 and time runs on to T0 + 8000 + 3000.
+const PartialCase kPartial[] = {
+    {"all complete", {0x3F, 0x3F, 0x3F, 0x3F}, {1, 1, 1, 1}, 4,
+     {0, 2000, 4000, 6000}, {600, 2600, 4600, 6600}, {0x3F, 0x3F, 0x3F, 0x3F}, {0, 0, 0, 0}},
+    {"joint 6 lost once: closed by the next SYNC", {0x3F, 0x1F, 0x3F, 0x3F}, {1, 1, 1, 1}, 4,
+     {0, 2000, 4000, 6000}, {600, 4000, 4600, 6600}, {0x3F, 0x1F, 0x3F, 0x3F}, {0, 16, 0, 0}},
+    {"last set incomplete: closed 1.5 periods after its SYNC", {0x3F, 0x3F, 0x3F, 0x3D}, {1, 1, 1, 1}, 4,
+     {0, 2000, 4000, 6000}, {600, 2600, 4600, 9000}, {0x3F, 0x3F, 0x3F, 0x3D}, {0, 0, 0, 16}},
+    // joint 4 silent from period 1: last rx at T0+400, stale after T0+6400 (3 periods)
+    {"joint 4 silent goes stale after 3 periods", {0x3F, 0x37, 0x37, 0x37}, {1, 1, 1, 1}, 4,
+     {0, 2000, 4000, 6000}, {600, 4000, 6000, 9000}, {0x3F, 0x37, 0x37, 0x37}, {0, 16, 16, 16 | 1}},
+    // SYNC of period 2 lost: its joint frames are orphans, the set of period 1 closes at its deadline
+    {"a lost SYNC", {0x3F, 0x3F, 0x3F, 0x3F}, {1, 1, 0, 1}, 3,
+     {0, 2000, 6000, 0}, {600, 2600, 6600, 0}, {0x3F, 0x3F, 0x3F, 0}, {0, 0, 0, 0}},
+};
+
+void test_sample_sets_partial_and_stale(void** state)
+{
+    (void)state;
+    for (const PartialCase& c : kPartial) {
+        Harness h;
+        Bus b;
+        for (int k = 0; k < 4; ++k) {
+            int64_t t = T0 + 2000 * k;
+            if (k % 2 == 0) h.feed(b.pr_f(1000, 200, t + 50));
+            period(h, b, t, c.masks[k], c.sync[k]);
+        }
+        h.advance(T0 + 6000 + 3000);
+        if (h.sets.size() != c.n_sets) fail_msg("%s: %zu sets, want %zu", c.name, h.sets.size(), c.n_sets);
+        for (size_t i = 0; i < c.n_sets; ++i) {
+            const SampleSet& s = h.sets[i];
+            if (s.t_us != T0 + c.t_off[i] || s.closed_us != T0 + c.closed_off[i] || s.present_mask != c.present[i] ||
+                s.invalid_reasons != c.reasons[i] || s.partial != (c.present[i] != 0x3F))
+                fail_msg("%s: set %zu: t %+lld closed %+lld mask %02x reasons %u partial %d", c.name, i,
+                         (long long)(s.t_us - T0), (long long)(s.closed_us - T0), s.present_mask, s.invalid_reasons,
+                         s.partial);
+        }
+    }
+}
+
+// Timeouts at their exact boundaries: joint 3 periods, pressure 100 ms, node 3 s.
+void test_sample_sets_timeouts(void** state)
+{
+    (void)state;
+    Harness h;
+    Bus b;
+    h.feed(b.hb_f(3, T0));
+    h.feed(b.pr_f(1000, 200, T0));
+    h.feed(b.sync_f(T0));
+    h.feed(b.js_f(2, 0, 0, T0 + 100));
+    assert_true(h.as.joint_stale_at_us(1) == T0 + 100 + 6000);
+    assert_false(h.as.joint_stale(1, T0 + 6100));
+    assert_true(h.as.joint_stale(1, T0 + 6101));
+    // never seen: stale joint_stale_us after the start (the first frame, T0)
+    assert_false(h.as.joint_stale(0, T0 + 6000));
+    assert_true(h.as.joint_stale(0, T0 + 6001));
+    assert_false(h.as.pressure_stale(T0 + 100000));
+    assert_true(h.as.pressure_stale(T0 + 100001));
+    int n3 = node_slot(3), n16 = node_slot(16);
+    assert_false(h.mon.node_lost(n3, T0 + 3000000));
+    assert_true(h.mon.node_lost(n3, T0 + 3000001));
+    assert_true(h.mon.node_lost_at_us(n16) == T0 + 3000000); // never seen: from the start
+    assert_int_equal(h.mon.node_nmt_state(n3), 5);
+    assert_int_equal(h.mon.node_nmt_state(n16), -1);
+    // The set closes partial at T0 + 3000 with joint 2 present, the rest never seen: NO_DATA
+    h.advance(T0 + 3000);
+    assert_int_equal(h.sets.size(), 1);
+    assert_int_equal(h.sets[0].present_mask, 0x02);
+    assert_int_equal(h.sets[0].invalid_reasons, kInvalidPartialSet | kInvalidNoData);
+    assert_false(h.sets[0].joints[0].stale);
+    // pressure fault bit and encoder fault bit
+    h.feed(b.pr_f(1000, 200, T0 + 4000, true));
+    h.feed(b.sync_f(T0 + 4000));
+    for (int j = 1; j <= 6; ++j) h.feed(b.js_f(j, 0, 0, T0 + 4000 + 10 * j, j == 5));
+    assert_int_equal(h.sets.size(), 2);
+    assert_int_equal(h.sets[1].invalid_reasons, kInvalidPressureFault | kInvalidEncoderFault);
+    assert_true(h.sets[1].joints[4].flags & kFlagEncoderFault);
+    assert_false(h.sets[1].joints[3].flags & kFlagEncoderFault);
+}
+
+// Without SYNC: grouping by arrival after no_sync_after_us (3 periods) of JOINT_STATE.
+void test_sample_sets_arrival_grouping(void** state)
+{
+    (void)state;
+    Harness h;
+    Bus b;
+    for (int k = 0; k < 10; ++k) {
+        h.feed(b.pr_f(1000, 200, T0 + 2000 * k + 50));
+        period(h, b, T0 + 2000 * k, 0x3F, false);
+    }
+    assert_false(h.as.sync_present());
+    // first JOINT_STATE at T0+100: arrival mode from T0+6101; the frame of period 3 at
+    // T0+6100 is still an orphan, so the first set opens at T0+6200 (joints 2..6) and is
+    // closed partial by joint 1 of period 4 (1.9 ms later: the next burst); then in step.
+    assert_int_equal(h.as.orphan_frames(), 3 * 6 + 1);
+    assert_int_equal(h.sets.size(), 7);
+    assert_true(h.sets[0].t_us == T0 + 6200);
+    assert_true(h.sets[0].closed_us == T0 + 8100);
+    assert_int_equal(h.sets[0].present_mask, 0x3E);
+    assert_int_equal(h.sets[0].invalid_reasons, kInvalidPartialSet);
+    for (size_t i = 1; i < h.sets.size(); ++i) {
+        assert_int_equal(h.sets[i].sync_counter, -1);
+        assert_true(h.sets[i].t_us == T0 + 8100 + 2000 * int64_t(i - 1));
+        assert_true(h.sets[i].closed_us == h.sets[i].t_us + 500);
+        assert_false(h.sets[i].partial);
+        assert_int_equal(h.sets[i].invalid_reasons, 0);
+    }
+    // a repeated joint closes the set partial and opens the next
+    h.feed(b.js_f(1, 0, 0, T0 + 30000));
+    h.feed(b.js_f(2, 0, 0, T0 + 30100));
+    h.feed(b.js_f(1, 0, 0, T0 + 30200));
+    assert_int_equal(h.sets.size(), 8);
+    assert_int_equal(h.sets[7].present_mask, 0x03);
+    assert_true(h.sets[7].partial);
+    // SYNC comes back: the open arrival set is closed, grouping by SYNC again
+    h.feed(b.sync_f(T0 + 31000));
+    assert_int_equal(h.sets.size(), 9);
+    assert_int_equal(h.sets[8].present_mask, 0x01);
+    assert_true(h.as.sync_present());
+    for (int j = 1; j <= 6; ++j) h.feed(b.js_f(j, 0, 0, T0 + 31000 + 10 * j));
+    assert_int_equal(h.sets.size(), 10);
+    assert_int_equal(h.sets[9].sync_counter, 1);
+    assert_false(h.sets[9].partial);
+}
+
+// q-double-dot: qd ramps at 1 rad/s^2 (20 counts of 1e-4 rad/s per 2 ms period). The filter
+// output after n samples is the first-order step response 1 - (1 - a)^(n-1), a = dt/(dt+tau).
+void test_sample_sets_qdd_filter(void** state)
+{
+    (void)state;
+    Harness h;
+    Bus b;
+    double dt = 0.002, tau = 1.0 / (2 * M_PI * 20.0), a = dt / (dt + tau);
+    for (int k = 0; k < 200; ++k) {
+        int64_t t = T0 + 2000 * k;
+        h.feed(b.sync_f(t));
+        for (int j = 1; j <= 6; ++j) h.feed(b.js_f(j, 0, int16_t(j == 1 ? 20 * k : 0), t + 100 + 7 * j * (k % 3)));
+        int n = k; // samples of the difference so far
+        double want = 1.0 - std::pow(1.0 - a, n);
+        double got = h.sets.back().joints[0].qdd_rad_s2;
+        if (std::fabs(got - want) > 1e-9) fail_msg("k=%d: qdd %.12f, want %.12f", k, got, want);
+        assert_true(std::fabs(h.sets.back().joints[1].qdd_rad_s2) < 1e-15);
+    }
+    assert_true(std::fabs(h.sets.back().joints[0].qdd_rad_s2 - 1.0) < 1e-9);
+    // a gap longer than 3 periods restarts the filter at 0
+    int64_t t = T0 + 2000 * 200 + 10000;
+    h.feed(b.sync_f(t));
+    for (int j = 1; j <= 6; ++j) h.feed(b.js_f(j, 0, 5000, t + 100 * j));
+    assert_true(h.sets.back().joints[0].qdd_rad_s2 == 0.0);
+}
+
+// E2E verdict counts per id, exact, on a synthetic stream with injected faults.
+void test_sample_sets_e2e_counts(void** state)
+{
+    (void)state;
+    BusMonitor mon;
+    Bus b;
+    int64_t t = T0;
+    auto feed = [&](Frame f) { (void)mon.on_frame(f); };
+    // 0x181: 100 frames; frame 10 CRC corrupted, 20 and 21 dropped, 30 sent twice, 40 counter 15
+    for (int k = 0; k < 100; ++k) {
+        Frame f = b.js_f(1, k, 0, t += 100);
+        if (k == 20 || k == 21) continue;
+        if (k == 10) f.data[7] ^= 0x01;
+        if (k == 40) {
+            dxm_frame_t d{uint16_t(f.id), f.dlc, {}};
+            for (int i = 0; i < 8; ++i) d.data[i] = f.data[i];
+            dxm_frame_set_counter(&d, 15);
+            for (int i = 0; i < 8; ++i) f.data[i] = d.data[i];
+        }
+        feed(f);
+        if (k == 30) feed(f);
+    }
+    // 0x190: 50 frames, one with DLC 7
+    for (int k = 0; k < 50; ++k) {
+        Frame f = b.pr_f(1000, 0, t += 100);
+        if (k == 7) f.dlc = 7;
+        feed(f);
+    }
+    // SYNC: 1..240, then 1,2: counter 5 lost, counter 9 repeated, one SYNC with DLC 2
+    for (int k = 0; k < 242; ++k) {
+        Frame f = b.sync_f(t += 100);
+        if (f.data[0] == 5) continue;
+        feed(f);
+        if (f.data[0] == 9) feed(f);
+        if (f.data[0] == 100) {
+            Frame g = f;
+            g.dlc = 2;
+            feed(g);
+        }
+    }
+    // HEARTBEAT 0x705: 3 good, 1 unknown NMT state
+    for (int k = 0; k < 3; ++k) feed(b.hb_f(5, t += 100));
+    Frame bad = b.hb_f(5, t += 100);
+    bad.data[0] = 0x42;
+    feed(bad);
+    // an unknown id and an error frame
+    Frame u;
+    u.id = 0x555;
+    u.dlc = 0;
+    u.rx_us = t;
+    feed(u);
+    Frame e;
+    e.is_error = true;
+    e.id = 0x40; // CAN_ERR_BUSOFF
+    e.rx_us = t;
+    feed(e);
+
+    const auto& c = mon.counts();
+    const IdCounts& j1 = c[size_t(id_slot(0x181))];
+    // 98 sent (100 - 2 dropped) + 1 repeat = 99 frames judged:
+    // WRONG_CRC 1 (k=10), INVALID 1 (k=40), REPEATED 1 (k=30 again),
+    // OK_SOME_LOST: k=11 (10 never accepted: lost 1), k=22 (20, 21: lost 2), k=41 (40: lost 1)
+    assert_int_equal(j1.wrong_crc, 1);
+    assert_int_equal(j1.invalid, 1);
+    assert_int_equal(j1.repeated, 1);
+    assert_int_equal(j1.ok_some_lost, 3);
+    assert_int_equal(j1.lost, 4);
+    assert_int_equal(j1.ok, 99 - 1 - 1 - 1 - 3);
+    const IdCounts& p = c[size_t(id_slot(0x190))];
+    assert_int_equal(p.invalid, 1);
+    assert_int_equal(p.ok_some_lost, 1); // the frame after the DLC-7 one (its counter skipped)
+    assert_int_equal(p.lost, 1);
+    assert_int_equal(p.ok, 48);
+    const IdCounts& s = c[0];
+    // 242 SYNC sent, one skipped, counter 9 twice, counter 100 with DLC 2 once more
+    assert_int_equal(s.ok, 242 - 1 - 1);  // all but the skipped one and the one after it
+    assert_int_equal(s.ok_some_lost, 1);
+    assert_int_equal(s.lost, 1);
+    assert_int_equal(s.repeated, 1);
+    assert_int_equal(s.invalid, 1);
+    const IdCounts& hb = c[size_t(id_slot(0x705))];
+    assert_int_equal(hb.ok, 3);
+    assert_int_equal(hb.invalid, 1);
+    assert_int_equal(mon.frames_unknown_id(), 1);
+    assert_int_equal(mon.error_frames(), 1);
+    assert_int_equal(int(mon.bus_state()), int(BusState::BUS_OFF));
+    assert_int_equal(mon.frames_total(), 99 + 50 + (241 + 1 + 1) + 4 + 1 + 1);
+    // E2E_ERRORS counts every drop and every inferred loss
+    assert_int_equal(mon.e2e_errors(), (1 + 1 + 1 + 4) + (1 + 1) + (1 + 1 + 1) + 1); // + the bad HEARTBEAT
+    // other ids untouched
+    assert_int_equal(c[size_t(id_slot(0x186))].ok, 0);
+}
+
+} // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sample_sets_sync_grouping),
+        cmocka_unit_test(test_sample_sets_partial_and_stale),
+        cmocka_unit_test(test_sample_sets_timeouts),
+        cmocka_unit_test(test_sample_sets_arrival_grouping),
+        cmocka_unit_test(test_sample_sets_qdd_filter),
+        cmocka_unit_test(test_sample_sets_e2e_counts),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
