@@ -8,8 +8,8 @@
 #define CVD_A 3.9083e-3f
 #define CVD_B (-5.775e-7f)
 #define CVD_C (-4.183e-12f)
-#define PT100_MIN_OHM 60.26f  /* -100 degC */
-#define PT100_MAX_OHM 175.86f /* 200 degC */
+#define PT100_MIN_OHM 60.25f  /* -100 degC is 60.256 */
+#define PT100_MAX_OHM 175.86f /* 200 degC is 175.856 */
 
 void dxm_pressure_node_default_cfg(dxm_pressure_node_cfg_t *cfg)
 {

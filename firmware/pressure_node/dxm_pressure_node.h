@@ -28,7 +28,7 @@
  *     3.8 <= I <= 20.5 mA         -> measurement (20..20.5 mA reads 120..123.75 MPa)
  *     20.5 < I <= 21.0 mA         -> over_range (above the measuring band), value still sent
  *     I > 21.0 mA                 -> sensor_fault (transmitter failure high / short)
- *   A failed adc_read or a PT100 outside 60.26..175.86 ohm (-100..200 degC) also sets
+ *   A failed adc_read or a PT100 outside 60.25..175.86 ohm (-100..200 degC) also sets
  *   sensor_fault. With sensor_fault the frame carries the last good filtered values (0 before
  *   any) and the filters are not updated.
  * Filters: first-order low pass, backward Euler at the 20 ms sample interval,
