@@ -52,15 +52,18 @@ def paper_points(table2):
             for r in table2]
 
 
-def plot_fig8(rows, table2, outdir, postures, key, xlabel, fname, depth_per_mpa):
+def plot_fig8(rows, table2, outdir, postures, key, xlabel, fname, depth_per_mpa, dry_m):
     fig, ax = plt.subplots(figsize=(7.5, 4.8), dpi=120)
     for (oil, posture), (xs, ys) in series(rows, key).items():
         ax.plot(xs, ys, "-", lw=1.8, label=label(oil, posture, postures))
-    pts = paper_points(table2)
-    if pts:
-        xi = 0 if key == "depth_m" else 1
-        ax.plot([p[xi] for p in pts], [p[2] for p in pts], "ks", ms=5,
-                label="paper Table 2 (" + ", ".join(sorted({p[3] for p in pts})) + ")")
+    if dry_m is not None:
+        ax.axhline(dry_m, color="0.5", ls="--", lw=1, label=f"no oil (dry joint): {dry_m:.3f} m")
+    xi = 0 if key == "depth_m" else 1
+    for dry, style in ((False, "ks"), (True, "ko")):
+        pts = [p for p in paper_points(table2) if (p[3] == "none") == dry]
+        if pts:
+            ax.plot([p[xi] for p in pts], [p[2] for p in pts], style, ms=5, mfc="none" if dry else "k",
+                    label="paper Table 2, " + ("no oil" if dry else OIL_LABEL.get(pts[0][3], pts[0][3])))
     ax.set_xlabel(xlabel)
     ax.set_ylabel("dynamic dexterity $I_{mean}$ (m)")
     ax.set_ylim(bottom=0)
@@ -130,9 +133,12 @@ def plot_fig5(ells, outdir):
         for i in range(3):
             d = np.asarray(e["axis_dirs"][i]) * e["dis_m"][i]
             ax.plot([-d[0], d[0]], [-d[1], d[1]], [-d[2], d[2]], color="C%d" % (i + 1), lw=2)
-        ax.set_xlim(-lim, lim)
-        ax.set_ylim(-lim, lim)
-        ax.set_zlim(-lim, lim)
+        ticks = [-0.5 * lim, 0, 0.5 * lim]
+        for setlim, setticks in ((ax.set_xlim, ax.set_xticks), (ax.set_ylim, ax.set_yticks),
+                                 (ax.set_zlim, ax.set_zticks)):
+            setlim(-lim, lim)
+            setticks(ticks)
+        ax.tick_params(labelsize=7)
         ax.set_box_aspect((1, 1, 1))
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
@@ -152,12 +158,13 @@ def plot_fig5(ells, outdir):
         w, V = np.linalg.eigh(P)
         pts = V @ np.diag(np.sqrt(np.maximum(w, 0))) @ np.vstack([np.cos(t), np.sin(t)])
         ax.plot(pts[0], pts[1], lw=1.6, label=f"({chr(97 + k)}) {e['label']}")
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlim(-lim, 2.2 * lim)   # room on the right for the legend
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
     ax.grid(True, alpha=0.3)
     ax.set_title("projections onto the base x–z plane", fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="center right")
     fig.suptitle("Dynamic dexterity ellipsoid (reach in 1 s along the acceleration-ellipsoid axes) "
                  "against depth (cf. paper Fig. 5)", fontsize=11)
     fig.tight_layout()
@@ -178,15 +185,17 @@ def main(argv):
     with open(os.path.join(outdir, "ellipsoids.json")) as f:
         ells = json.load(f)
     postures = sorted({r["posture"] for r in rows})
+    rank_path = os.path.join(outdir, "ranking.csv")
+    dry_m = float(read_csv(rank_path)[0]["dry_i_m"]) if os.path.exists(rank_path) else None
     depth_per_mpa = 0.0
     for r in rows:
         if float(r["pressure_mpa"]) > 0:
             depth_per_mpa = float(r["depth_m"]) / float(r["pressure_mpa"])
             break
     plot_fig8(rows, table2, outdir, postures, "pressure_mpa", "pressure (MPa)",
-              "fig8_imean_vs_pressure.png", depth_per_mpa)
+              "fig8_imean_vs_pressure.png", depth_per_mpa, dry_m)
     plot_fig8(rows, table2, outdir, postures, "depth_m", "equivalent depth (m)",
-              "fig8_imean_vs_depth.png", depth_per_mpa)
+              "fig8_imean_vs_depth.png", depth_per_mpa, dry_m)
     plot_fig6(rows, sweep, outdir, postures)
     plot_fig5(ells, outdir)
     for f in ("fig8_imean_vs_pressure.png", "fig8_imean_vs_depth.png",

@@ -6,7 +6,8 @@
 // X(name, one-line help): each subcommand is a function `int cmd_<name>(int argc, char** argv)`
 // (argv[0] is the subcommand name) defined in host/app/<name>.cpp. Adding one is one line here.
 #define DEXMON_SUBCOMMANDS(X)                                              \
-  X(eval, "evaluate the dexterity model at one state (--help for options)")
+  X(eval, "evaluate the dexterity model at one state (--help for options)")       \
+  X(study, "oil study: I_mean against pressure per oil, Table 2, ranking, plots")
 
 #define DEXMON_DECLARE(name, help) int cmd_##name(int argc, char** argv);
 DEXMON_SUBCOMMANDS(DEXMON_DECLARE)
