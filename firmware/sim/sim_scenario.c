@@ -118,9 +118,12 @@ static int get_posture(const ctx_t *c, char **tok, double q_deg[SIM_JOINTS])
     for (int j = 0; j < SIM_JOINTS; j++) {
         double lo = sim_q_min_rad[j] * 180.0 / 3.14159265358979323846;
         double hi = sim_q_max_rad[j] * 180.0 / 3.14159265358979323846;
-        int rc = get_double(c, tok[j], names[j], lo - 1e-9, hi + 1e-9, &q_deg[j]);
+        int rc = get_double(c, tok[j], names[j], -1e9, 1e9, &q_deg[j]);
         if (rc)
             return rc;
+        if (q_deg[j] < lo - 1e-9 || q_deg[j] > hi + 1e-9)
+            return fail(c, SIM_ERR_RANGE, names[j], "%s is outside [%g, %g] (Table 1 joint limits)",
+                        tok[j], lo, hi);
     }
     return SIM_OK;
 }
@@ -210,6 +213,8 @@ static int parse_event(const ctx_t *c, sim_scenario_t *sc, char **f, int n)
         dxm_class_t cls = dxm_classify((uint16_t)u);
         if (cls.kind == DXM_KIND_UNKNOWN)
             return fail(c, SIM_ERR_RANGE, "can_id", "0x%03llX is not a frame of the arm's bus", u);
+        if (cls.kind == DXM_KIND_SYNC)
+            return fail(c, SIM_ERR_RANGE, "can_id", "SYNC 0x080 is the controller's: use sync_missing");
         if (ev.kind == SIM_EV_CRC && !dxm_kind_protected(cls.kind))
             return fail(c, SIM_ERR_RANGE, "can_id", "0x%03llX has no CRC (only JOINT_STATE, JOINT_MOTOR, PRESSURE)", u);
         ev.can_id = (uint16_t)u;

@@ -1,0 +1,383 @@
+/* Unit test of the plant simulator: scenario parsing edge cases, the plant's q̇_lim and
+ * viscosity against MODEL.md numbers worked by hand, kinematics against MODEL.md §1, the
+ * profile, the bus, fault counts against an independent CRC check, and determinism. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "sim.h"
+#include "sim_kin.h"
+#include "sim_oil.h"
+#include "sim_scenario.h"
+
+#define N(a) (sizeof(a) / sizeof((a)[0]))
+#define DEG (3.14159265358979323846 / 180.0)
+
+static sim_scenario_t sc;
+static sim_t sim;
+static char err[512];
+
+/* ---- scenario parsing ---- */
+
+static void test_sim_scenario_errors(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *text;
+        int rc;
+        const char *msg; /* must occur in the message */
+    } cases[] = {
+        {"presure 0 1\n", SIM_ERR_SYNTAX, "s.txt:1: field 'presure': unknown key"},
+        {"# c\n\nduration_s\n", SIM_ERR_SYNTAX, "s.txt:3: field 'duration_s': missing"},
+        {"duration_s 1 2\n", SIM_ERR_SYNTAX, "field 'duration_s': too many"},
+        {"duration_s abc\n", SIM_ERR_SYNTAX, "field 'duration_s': expected a number, got 'abc'"},
+        {"duration_s 1.5x\n", SIM_ERR_SYNTAX, "field 'duration_s'"},
+        {"duration_s 0\n", SIM_ERR_RANGE, "field 'duration_s': 0 is outside"},
+        {"duration_s nan\n", SIM_ERR_SYNTAX, "field 'duration_s'"},
+        {"seed -1\n", SIM_ERR_SYNTAX, "field 'seed'"},
+        {"seed 18446744073709551616\n", SIM_ERR_SYNTAX, "field 'seed'"},
+        {"oil water\n", SIM_ERR_RANGE, "field 'oil': unknown oil 'water'"},
+        {"sync_period_us 99\n", SIM_ERR_RANGE, "field 'sync_period_us'"},
+        {"viscosity_temperature_correction yes\n", SIM_ERR_SYNTAX, "expected 'on' or 'off'"},
+        {"posture_deg 0 30 -30 0 95 0\n", SIM_ERR_RANGE, "field 'q5_deg': 95 is outside [0"},
+        {"posture_deg 0 30 -30 0 45\n", SIM_ERR_SYNTAX, "field 'posture_deg': missing"},
+        {"pressure 5 1\npressure 5 2\n", SIM_ERR_ORDER, "s.txt:2: field 't_s': breakpoint times must increase"},
+        {"pressure 1 131\n", SIM_ERR_RANGE, "field 'p_mpa'"},
+        {"pressure -1 10\n", SIM_ERR_RANGE, "field 't_s'"},
+        {"temperature 0 -25\n", SIM_ERR_RANGE, "field 'temp_c'"},
+        {"at 1 explode\n", SIM_ERR_SYNTAX, "field 'event': unknown event 'explode'"},
+        {"at\n", SIM_ERR_SYNTAX, "field 't_s'"},
+        {"at x crc 0x181 1\n", SIM_ERR_SYNTAX, "field 't_s'"},
+        {"at 1 crc 0x701 1\n", SIM_ERR_RANGE, "0x701 has no CRC"},
+        {"at 1 drop 0x080 1\n", SIM_ERR_RANGE, "use sync_missing"},
+        {"at 1 drop 0x7FF 1\n", SIM_ERR_RANGE, "not a frame of the arm's bus"},
+        {"at 1 drop 0x800 1\n", SIM_ERR_RANGE, "field 'can_id'"},
+        {"at 1 repeat 0x181 0\n", SIM_ERR_RANGE, "field 'count'"},
+        {"at 1 repeat 0x181 -2\n", SIM_ERR_SYNTAX, "field 'count'"},
+        {"at 1 repeat 0x181\n", SIM_ERR_SYNTAX, "field 'repeat': missing"},
+        {"at 1 silent 7 1\n", SIM_ERR_RANGE, "field 'node': 7 is not a node"},
+        {"at 1 silent 16 0\n", SIM_ERR_RANGE, "field 'duration_s'"},
+        {"at 1 encoder_fault 0 1\n", SIM_ERR_RANGE, "field 'joint'"},
+        {"at 1 pressure_fault medium 1\n", SIM_ERR_SYNTAX, "field 'band': expected 'low' or 'high'"},
+        {"at 1 sync_missing 1 2\n", SIM_ERR_SYNTAX, "field 'sync_missing': too many"},
+        {"at 1 fast_test 2 2\n", SIM_ERR_RANGE, "field 'slot_s': must be longer than dash_s"},
+        {"at 1 dash 0 0 0 1\n", SIM_ERR_RANGE, "field 'dx'"},
+        {"at 1 move 0 30 -30 0 45 0 1.5\n", SIM_ERR_RANGE, "field 'speed_fraction'"},
+        {"at 1 move 0 30 -95 0 45 0\n", SIM_ERR_RANGE, "field 'q3_deg'"},
+    };
+    for (size_t i = 0; i < N(cases); i++) {
+        err[0] = '\0';
+        int rc = sim_scenario_parse(&sc, cases[i].text, "s.txt", err, sizeof err);
+        if (rc != cases[i].rc || !strstr(err, cases[i].msg))
+            fail_msg("case %zu '%s': rc %d, message '%s' (want %d, '%s')", i, cases[i].text, rc, err,
+                     cases[i].rc, cases[i].msg);
+    }
+}
+
+static void test_sim_scenario_values(void **state)
+{
+    (void)state;
+    const char *text = "# header comment\r\n"
+                       "duration_s 12.5   # trailing comment\r\n"
+                       "\n"
+                       "seed 18446744073709551615\n"
+                       "oil synthetic\n"
+                       "sync_period_us 500\n"
+                       "bitrate_bps 4000000\n"
+                       "viscosity_temperature_correction on\n"
+                       "pressure 0 0.01\n"
+                       "pressure 10 45\n"
+                       "at 3 sync_missing 0.0000004\n"   /* rounds to 0 us -> out of range */
+                       ;
+    assert_int_equal(sim_scenario_parse(&sc, text, "v.txt", err, sizeof err), SIM_ERR_RANGE);
+    assert_non_null(strstr(err, "v.txt:11:"));
+
+    text = "duration_s 12.5\nseed 18446744073709551615\noil synthetic\n"
+           "pressure 0 0.01\npressure 10 45\n"
+           "at 7 drop 386 2\n"            /* decimal id = 0x182 */
+           "at 2.0000004 crc 0x190 1\n"  /* microsecond rounding */
+           "at 7 repeat 0x705 1\n"        /* equal time: after the drop (file order) */
+           "at 1 fast_test\n"
+           "at 0 pressure_fault high 0.5\n";
+    assert_int_equal(sim_scenario_parse(&sc, text, "v.txt", err, sizeof err), SIM_OK);
+    assert_int_equal(sc.duration_us, 12500000);
+    assert_true(sc.seed == UINT64_MAX);
+    assert_int_equal(sc.oil, SIM_OIL_SYNTHETIC);
+    assert_int_equal(sc.sync_period_us, 2000); /* defaults kept */
+    assert_int_equal(sc.n_pressure, 2);
+    assert_true(sc.pressure[1].value == 45e6);
+    assert_int_equal(sc.n_events, 5);
+    static const struct { sim_event_kind_t kind; int64_t t_us; } order[] = {
+        {SIM_EV_PRESSURE_FAULT, 0}, {SIM_EV_FAST_TEST, 1000000}, {SIM_EV_CRC, 2000000},
+        {SIM_EV_DROP, 7000000}, {SIM_EV_REPEAT, 7000000},
+    };
+    for (size_t i = 0; i < N(order); i++) {
+        assert_int_equal(sc.events[i].kind, order[i].kind);
+        assert_int_equal(sc.events[i].t_us, order[i].t_us);
+    }
+    assert_int_equal(sc.events[3].can_id, 0x182);
+    assert_int_equal(sc.events[1].dash_us, 1000000);     /* fast_test defaults */
+    assert_int_equal(sc.events[1].duration_us, 3000000);
+    assert_int_equal(sc.events[0].high, 1);
+
+    /* empty text: all defaults */
+    assert_int_equal(sim_scenario_parse(&sc, "", "e.txt", err, sizeof err), SIM_OK);
+    assert_int_equal(sc.duration_us, 10000000);
+    assert_int_equal(sc.oil, SIM_OIL_HYDRAULIC_22);
+    assert_true(sc.posture_deg[1] == 30.0 && sc.posture_deg[2] == -30.0 && sc.posture_deg[4] == 45.0);
+
+    /* a missing file names itself */
+    assert_int_equal(sim_scenario_load(&sc, "/nonexistent/x.scenario", err, sizeof err), SIM_ERR_IO);
+    assert_non_null(strstr(err, "/nonexistent/x.scenario: cannot open"));
+}
+
+static void test_sim_profile(void **state)
+{
+    (void)state;
+    const sim_point_t p[] = {{1000000, 10.0}, {3000000, 30.0}, {5000000, 30.0}};
+    static const struct { int64_t t_us; double v; } cases[] = {
+        {0, 10.0}, {1000000, 10.0}, {2000000, 20.0}, {2500000, 25.0},
+        {3000000, 30.0}, {4000000, 30.0}, {9000000, 30.0},
+    };
+    for (size_t i = 0; i < N(cases); i++)
+        assert_true(fabs(sim_profile_at(p, 3, cases[i].t_us, -1) - cases[i].v) < 1e-12);
+    assert_true(sim_profile_at(p, 0, 0, 2.0) == 2.0);
+}
+
+/* ---- the plant against MODEL.md, worked by hand ---- */
+
+static void test_sim_viscosity(void **state)
+{
+    (void)state;
+    /* nu in cSt: Table 3 points; 57.5 MPa is midway in ln nu: sqrt(496*857) = 651.975;
+     * 130 MPa extends the last segment: 2250 * (2250/857)^(20/40) = 3645.73; below 0 clamps. */
+    static const struct { sim_oil_t oil; double p_mpa, nu_cst; } cases[] = {
+        {SIM_OIL_HYDRAULIC_22, 0, 157},    {SIM_OIL_HYDRAULIC_22, 45, 496},
+        {SIM_OIL_HYDRAULIC_22, 70, 857},   {SIM_OIL_HYDRAULIC_22, 110, 2250},
+        {SIM_OIL_HYDRAULIC_22, 57.5, 651.975}, {SIM_OIL_HYDRAULIC_22, 130, 3645.73},
+        {SIM_OIL_HYDRAULIC_22, -5, 157},   {SIM_OIL_HYDRAULIC_10, 110, 270},
+        {SIM_OIL_SYNTHETIC, 45, 7},        {SIM_OIL_NONE, 60, 0},
+    };
+    for (size_t i = 0; i < N(cases); i++) {
+        double nu = sim_oil_nu_m2_s(cases[i].oil, cases[i].p_mpa * 1e6, 2.0, 0) * 1e6;
+        if (fabs(nu - cases[i].nu_cst) > 1e-5 * (cases[i].nu_cst + 1))
+            fail_msg("case %zu: nu %.6f cSt, want %.6f", i, nu, cases[i].nu_cst);
+    }
+    /* temperature correction: 12 degC above T_ref, beta 0.035 -> exp(-0.42) = 0.657047 */
+    double r = sim_oil_nu_m2_s(SIM_OIL_HYDRAULIC_22, 45e6, 14.0, 1) / sim_oil_nu_m2_s(SIM_OIL_HYDRAULIC_22, 45e6, 14.0, 0);
+    assert_true(fabs(r - 0.657047) < 1e-6);
+    /* dynamic viscosity of 22# at 110 MPa: 870 * 2250e-6 = 1.9575 Pa s */
+    assert_true(fabs(sim_oil_mu_pa_s(SIM_OIL_HYDRAULIC_22, 110e6, 2.0, 0) - 1.9575) < 1e-9);
+}
+
+static void test_sim_qd_lim(void **state)
+{
+    (void)state;
+    /* By hand from MODEL.md §5. 22# at 0 MPa, joint 1: mu = 0.13659, b = 0.12 mu = 0.0163908,
+     * omega0 = 1.15*160*0.37 = 68.08, omega_ss = 3/(3/68.08 + 0.0163908) = 49.6224,
+     * /160 = 0.310140. At 110 MPa: mu = 1.9575, b = 0.2349, omega_ss = 3/(0.0440658 + 0.2349)
+     * = 10.7540, /160 = 0.0672125. Joint 6: omega0 = 1.15*100*0.70 = 80.5,
+     * 0.8/(0.8/80.5 + 0.2349) = 3.26747, /100 = 0.0326747. Joint 2 at 57.5 MPa:
+     * mu = 870*651.975e-6 = 0.567219, b = 0.0680662, 6/(6/68.08 + 0.0680662) = 38.4128,
+     * /160 = 0.240080. Synthetic at 110 MPa, joint 4: b = 0.12*820*20e-6 = 0.001968,
+     * 1.5/(1.5/63.25 + 0.001968) = 58.4 -> 0.584 > rated: 0.55. No oil: rated. */
+    static const struct { sim_oil_t oil; double p_mpa; int joint; double lim; } cases[] = {
+        {SIM_OIL_HYDRAULIC_22, 0, 1, 0.310140},    {SIM_OIL_HYDRAULIC_22, 110, 1, 0.0672125},
+        {SIM_OIL_HYDRAULIC_22, 110, 6, 0.0326747}, {SIM_OIL_HYDRAULIC_22, 57.5, 2, 0.240080},
+        {SIM_OIL_SYNTHETIC, 110, 4, 0.55},         {SIM_OIL_NONE, 110, 1, 0.37},
+        {SIM_OIL_NONE, 0, 6, 0.70},
+    };
+    for (size_t i = 0; i < N(cases); i++) {
+        double lim[SIM_JOINTS];
+        sim_qd_lim_all(cases[i].oil, cases[i].p_mpa * 1e6, 2.0, 0, lim);
+        double got = lim[cases[i].joint - 1];
+        if (fabs(got - cases[i].lim) > 2e-6)
+            fail_msg("case %zu: q̇_lim %.7f, want %.7f", i, got, cases[i].lim);
+    }
+}
+
+static void test_sim_kinematics(void **state)
+{
+    (void)state;
+    const double q0[SIM_JOINTS] = {0};
+    double p[3];
+    sim_kin_tool_m(q0, p);
+    /* MODEL.md §1 check value */
+    assert_true(fabs(p[0] - 0.9658) < 1e-4 && fabs(p[1] + 0.1382) < 1e-4 && fabs(p[2] + 0.6822) < 1e-4);
+    /* a fast direction moves the tool along the direction, the worst joint at its limit */
+    const double q[SIM_JOINTS] = {0, 30 * DEG, -30 * DEG, 0, 45 * DEG, 0};
+    double lim[SIM_JOINTS], qd[SIM_JOINTS], jv[3][SIM_JOINTS];
+    sim_qd_lim_all(SIM_OIL_HYDRAULIC_22, 70e6, 2.0, 0, lim);
+    sim_kin_jacobian(q, jv);
+    static const double dirs[][3] = {{1, 0, 0}, {0, -1, 0}, {0, 0, 2}, {1, 1, 1}};
+    for (size_t d = 0; d < N(dirs); d++) {
+        assert_int_equal(sim_kin_fast_direction(q, dirs[d], lim, qd), 0);
+        double v[3] = {0, 0, 0}, worst = 0, vn = 0, dn = 0, dot = 0;
+        for (int k = 0; k < 3; k++) {
+            for (int j = 0; j < SIM_JOINTS; j++)
+                v[k] += jv[k][j] * qd[j];
+            vn += v[k] * v[k];
+            dn += dirs[d][k] * dirs[d][k];
+            dot += v[k] * dirs[d][k];
+        }
+        for (int j = 0; j < SIM_JOINTS; j++)
+            worst = fmax(worst, fabs(qd[j]) / lim[j]);
+        assert_true(fabs(worst - 1.0) < 1e-12);
+        assert_true(dot / sqrt(vn * dn) > 1.0 - 1e-9); /* parallel, same sense */
+    }
+}
+
+/* ---- running the simulator ---- */
+
+typedef struct {
+    uint64_t hash;   /* FNV-1a of the candump text */
+    uint64_t frames;
+    uint64_t bad_crc[0x800];
+    uint64_t by_id[0x800];
+} digest_t;
+static digest_t d1, d2;
+
+static int digest_emit(void *ctx, int64_t t_us, const dxm_frame_t *frame)
+{
+    digest_t *d = ctx;
+    char line[64];
+    int n = sim_format_candump(line, SIM_LOG_EPOCH_US, t_us, "can0", frame);
+    for (int i = 0; i < n; i++)
+        d->hash = (d->hash ^ (uint8_t)line[i]) * 0x100000001B3ull;
+    d->frames++;
+    d->by_id[frame->id]++;
+    if (dxm_kind_protected(dxm_classify(frame->id).kind) && frame->data[7] != dxm_frame_crc(frame))
+        d->bad_crc[frame->id]++;
+    return 0;
+}
+
+static void run_digest(const char *text, digest_t *d, uint64_t seed_override)
+{
+    assert_int_equal(sim_scenario_parse(&sc, text, "run.txt", err, sizeof err), SIM_OK);
+    if (seed_override)
+        sc.seed = seed_override;
+    memset(d, 0, sizeof *d);
+    d->hash = 0xCBF29CE484222325ull;
+    assert_int_equal(sim_run(&sim, &sc, digest_emit, d), SIM_OK);
+}
+
+static const char *const run_text = "duration_s 3\nseed 11\npressure 0 0.01\npressure 1 45\n"
+                                    "at 0.5 dash 1 0 0 0.5\nat 1.2 move 10 40 -20 5 50 10\n"
+                                    "at 0.3 crc 0x181 3\nat 0.4 crc 0x190 2\nat 0.6 drop 0x282 1\n"
+                                    "at 0.7 repeat 0x185 2\n";
+
+static void test_sim_determinism(void **state)
+{
+    (void)state;
+    run_digest(run_text, &d1, 0);
+    run_digest(run_text, &d2, 0);
+    assert_true(d1.hash == d2.hash);
+    assert_true(d1.frames == d2.frames);
+    run_digest(run_text, &d2, 12);
+    assert_true(d1.hash != d2.hash); /* the seed matters */
+    assert_true(d1.frames == d2.frames);
+}
+
+static void test_sim_faults_counted(void **state)
+{
+    (void)state;
+    run_digest(run_text, &d1, 0);
+    /* wrong CRCs seen by an independent check of the emitted frames == injected */
+    assert_int_equal(d1.bad_crc[0x181], 3);
+    assert_int_equal(d1.bad_crc[0x190], 2);
+    uint64_t others = 0;
+    for (int id = 0; id < 0x800; id++)
+        others += (id == 0x181 || id == 0x190) ? 0 : d1.bad_crc[id];
+    assert_int_equal(others, 0);
+    /* 3 s, SYNC every 2 ms from 2 ms: 1499 SYNCs (the last at 2.998 s) and as many JOINT_STATE
+     * (the frames of the SYNC at 2.998 s all end before 3 s); repeats add, drops remove */
+    assert_int_equal(d1.by_id[0x080], 1499);
+    assert_int_equal(d1.by_id[0x181], 1499);
+    assert_int_equal(d1.by_id[0x185], 1499 + 2);
+    assert_int_equal(d1.by_id[0x281], 149);
+    assert_int_equal(d1.by_id[0x282], 149 - 1);
+    assert_int_equal(d1.by_id[0x190], 150);  /* every 20 ms from t = 0 */
+    assert_int_equal(d1.by_id[0x701], 3);    /* boot-up at 0, then 1 s, 2 s */
+    assert_int_equal(sim.result[0].applied, 3);
+    assert_int_equal(sim.node_errors, 0);
+    /* the plant never exceeded the viscosity-limited joint speed, and the dash reached it */
+    assert_true(sim.max_speed_ratio <= 1.0 + 1e-12);
+    assert_true(sim.max_speed_ratio > 0.999);
+}
+
+static void test_sim_bus_timing(void **state)
+{
+    (void)state;
+    /* a data frame takes 47 + 8 dlc bits plus at most (34 + 8 dlc - 1) / 4 stuff bits */
+    static const dxm_frame_t frames[] = {
+        {0x080, 1, {0x01}}, {0x000, 8, {0}}, {0x7FF, 8, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}},
+        {0x181, 8, {0x00, 0x00, 0x04, 0x00, 0x39, 0x30, 0x23, 0xC9}}, {0x700, 0, {0}},
+    };
+    for (size_t i = 0; i < N(frames); i++) {
+        int bits = sim_bus_frame_bits(&frames[i]);
+        int lo = 47 + 8 * frames[i].dlc, hi = lo + (34 + 8 * frames[i].dlc - 1) / 4;
+        if (bits < lo || bits > hi)
+            fail_msg("frame %zu: %d bits, want %d..%d", i, bits, lo, hi);
+    }
+    /* all-zero and all-one payloads are stuffed hardest: more bits than a mixed one */
+    assert_true(sim_bus_frame_bits(&frames[1]) > 47 + 64 + 10);
+    /* arbitration: the lowest id among the queue heads goes first */
+    sim_bus_t bus;
+    sim_bus_init(&bus, 1000000);
+    dxm_frame_t a = {0x700, 1, {5}}, b = {0x181, 8, {0}}, c = {0x080, 1, {1}}, out;
+    assert_int_equal(sim_bus_queue(&bus, 3, &a, 0), 0);
+    assert_int_equal(sim_bus_queue(&bus, 1, &b, 0), 0);
+    assert_int_equal(sim_bus_queue(&bus, 0, &c, 0), 0);
+    static const uint16_t want[] = {0x080, 0x181, 0x700};
+    int64_t t = 0;
+    for (size_t i = 0; i < N(want); i++) {
+        assert_true(sim_bus_pending(&bus));
+        sim_bus_begin(&bus, t);
+        assert_true(bus.end_us - t == sim_bus_frame_bits(i == 0 ? &c : i == 1 ? &b : &a)); /* 1 us a bit */
+        t = bus.end_us;
+        sim_bus_complete(&bus, &out);
+        assert_int_equal(out.id, want[i]);
+    }
+    assert_false(sim_bus_pending(&bus));
+    /* a full queue refuses */
+    for (int i = 0; i < SIM_BUS_QUEUE; i++)
+        assert_int_equal(sim_bus_queue(&bus, 2, &b, 0), 0);
+    assert_int_equal(sim_bus_queue(&bus, 2, &b, 0), SIM_ERR_BUS);
+}
+
+static void test_sim_fast_sync(void **state)
+{
+    (void)state;
+    /* 2 kHz SYNC overloads a 1 Mbit/s bus (7 frames of ~120 us every 500 us): refused */
+    assert_int_equal(sim_scenario_parse(&sc, "duration_s 0.5\nsync_period_us 500\n", "f.txt", err, sizeof err), 0);
+    assert_int_equal(sim_run(&sim, &sc, NULL, NULL), SIM_ERR_BUS);
+    /* at 4 Mbit/s it fits: SYNC at 0.5, 1.0, .. 499.5 ms = 999 of them */
+    assert_int_equal(sim_scenario_parse(&sc, "duration_s 0.5\nsync_period_us 500\nbitrate_bps 4000000\n",
+                                        "f.txt", err, sizeof err), 0);
+    memset(&d1, 0, sizeof d1);
+    assert_int_equal(sim_run(&sim, &sc, digest_emit, &d1), SIM_OK);
+    assert_int_equal(d1.by_id[0x080], 999);
+    assert_int_equal(d1.by_id[0x186], 999);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_sim_scenario_errors),
+        cmocka_unit_test(test_sim_scenario_values),
+        cmocka_unit_test(test_sim_profile),
+        cmocka_unit_test(test_sim_viscosity),
+        cmocka_unit_test(test_sim_qd_lim),
+        cmocka_unit_test(test_sim_kinematics),
+        cmocka_unit_test(test_sim_determinism),
+        cmocka_unit_test(test_sim_faults_counted),
+        cmocka_unit_test(test_sim_bus_timing),
+        cmocka_unit_test(test_sim_fast_sync),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
