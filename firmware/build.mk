@@ -39,7 +39,9 @@ ARM_OBJS   := $(patsubst %.c,$(ARM_OUT)/obj/%.o,$(FW_SRCS))
 ARM_LIB    := $(ARM_OUT)/libdxm_fw.a
 ARM_CHECK  := $(ARM_OUT)/nm_check.txt
 # Symbols the firmware must never reference: heap and stdio.
-ARM_FORBIDDEN := malloc|calloc|realloc|free|_malloc_r|_free_r|printf|sprintf|snprintf|vprintf|vsnprintf|puts|putchar|fputs|fwrite|_sbrk|sqrtf|sqrt
+# (sqrt/sqrtf too: -fno-math-errno must have made them vsqrt.f32.)
+ARM_FORBIDDEN := malloc|calloc|realloc|free|_malloc_r|_free_r|_sbrk|sqrtf|sqrt|$\
+                 printf|sprintf|snprintf|vprintf|vsnprintf|puts|putchar|fputs|fwrite
 
 $(ARM_OUT)/obj/%.o: %.c
 	@mkdir -p $(@D)

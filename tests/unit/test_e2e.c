@@ -39,10 +39,14 @@ static void test_e2e_header_example(void **state)
 {
     (void)state;
     static const struct { const char *hex; dxm_e2e_verdict_t v; uint8_t lost; } seq[] = {
-        {"00000400393023C9", DXM_E2E_OK, 0},           {"000004003930249A", DXM_E2E_OK, 0},
-        {"000004003930249A", DXM_E2E_REPEATED, 0},     {"00000400393026A0", DXM_E2E_OK_SOME_LOST, 1},
-        {"00000400393027BC", DXM_E2E_WRONG_CRC, 0},    {"0000040039302806", DXM_E2E_OK_SOME_LOST, 1},
-        {"0000040039302F55", DXM_E2E_INVALID, 0},      {"00000400393029", DXM_E2E_INVALID, 0},
+        {"00000400393023C9", DXM_E2E_OK, 0},
+        {"000004003930249A", DXM_E2E_OK, 0},
+        {"000004003930249A", DXM_E2E_REPEATED, 0},
+        {"00000400393026A0", DXM_E2E_OK_SOME_LOST, 1},
+        {"00000400393027BC", DXM_E2E_WRONG_CRC, 0},
+        {"0000040039302806", DXM_E2E_OK_SOME_LOST, 1},
+        {"0000040039302F55", DXM_E2E_INVALID, 0},
+        {"00000400393029", DXM_E2E_INVALID, 0},
     };
     dxm_e2e_rx_t rx;
     dxm_e2e_init(&rx);

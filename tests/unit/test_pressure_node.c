@@ -308,8 +308,12 @@ static void test_pressure_node_nmt_and_errors(void **state)
     assert_int_equal(node.stats.send_errors, 1);
 
     /* config */
-    static const struct { uint8_t bits; float vref, shunt, ref, fs, fcp, fct; uint8_t pc, tc; int rc; }
-        cfgs[] = {
+    static const struct {
+        uint8_t bits;
+        float vref, shunt, ref, fs, fcp, fct;
+        uint8_t pc, tc;
+        int rc;
+    } cfgs[] = {
             {24, 2.5f, 100, 400, 120000, 2, 0.5f, 0, 1, 0},
             {16, 3.3f, 150, 430, 100000, 5, 1, 3, 2, 0},
             {0, 2.5f, 100, 400, 120000, 2, 0.5f, 0, 1, DXM_ERR_CONFIG},
