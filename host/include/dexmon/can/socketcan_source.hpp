@@ -1,0 +1,31 @@
+// Listen-only SocketCAN raw-socket FrameSource: kernel id filters, error frames, kernel rx
+// timestamps, SO_RXQ_OVFL drops, recvmmsg batches; reopens with backoff when the link drops.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "dexmon/can/frame_source.hpp"
+
+namespace dexmon::can {
+
+// Socket setup (the order socketcan_source.cpp applies it):
+//   socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW)
+//   CAN_RAW_FILTER       one exact filter per protocol id (state/bus_monitor.hpp kProtocolIds),
+//                        mask CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG: no RTR, no 29-bit
+//   CAN_RAW_ERR_FILTER   CAN_ERR_BUSOFF | CAN_ERR_CRTL (error-warning/passive, controller
+//                        overflow) | CAN_ERR_RESTARTED
+//   CAN_RAW_RECV_OWN_MSGS 0, CAN_RAW_LOOPBACK 0 (it never sends; nothing of ours to see)
+//   SO_RCVBUFFORCE 8 MiB (needs CAP_NET_ADMIN), else SO_RCVBUF 8 MiB (capped by rmem_max)
+//   SO_TIMESTAMPNS 1     kernel rx time (CLOCK_REALTIME, ns) in each message's cmsg
+//   SO_RXQ_OVFL 1        the socket's cumulative drop counter in each message's cmsg
+//   bind to the interface; the interface must be IFF_UP.
+// It never calls write/send: the monitor is listen-only (PROTOCOL.md).
+// Link trouble: ENETDOWN / ENODEV / ENXIO from recvmmsg, POLLERR/POLLHUP, or the interface
+// found not IFF_UP (checked each second while idle) -> close, stats().interface_up = false,
+// one stderr line; reopen attempts after 100 ms, doubling to 5 s; on success
+// stats().reopens += 1 and one stderr line. kernel_drops adds up over reopened sockets.
+// now_us() is CLOCK_REALTIME minus 1 ms (a guard so a frame still queued in the socket is
+// not overtaken by the daemon's deadlines).
+std::unique_ptr<FrameSource> open_socketcan(const std::string& iface);
+
+} // namespace dexmon::can

@@ -1,0 +1,273 @@
+// SocketCAN raw-socket FrameSource (listen-only); see socketcan_source.hpp.
+#include "dexmon/can/socketcan_source.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "dexmon/state/bus_monitor.hpp"
+
+namespace dexmon::can {
+namespace {
+
+int64_t realtime_us()
+{
+    timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+int64_t mono_us()
+{
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+constexpr unsigned kBatch = 64;
+constexpr int kRcvBuf = 8 << 20;
+constexpr int64_t kBackoffMinUs = 100000, kBackoffMaxUs = 5000000, kGuardUs = 1000;
+
+class SocketCanSource final : public FrameSource {
+public:
+    explicit SocketCanSource(const std::string& iface) : iface_(iface), name_("socketcan:" + iface)
+    {
+        for (unsigned i = 0; i < kBatch; ++i) {
+            iov_[i].iov_base = &frames_[i];
+            iov_[i].iov_len = sizeof(can_frame);
+            msgs_[i].msg_hdr.msg_iov = &iov_[i];
+            msgs_[i].msg_hdr.msg_iovlen = 1;
+        }
+        stats_.interface_up = false;
+        if (!try_open(true)) schedule_retry();
+    }
+    ~SocketCanSource() override { close_fd(); }
+
+    size_t next_batch(Frame* out, size_t max, int timeout_ms) override
+    {
+        if (fd_ < 0) {
+            int64_t now = mono_us();
+            if (now >= retry_at_us_) {
+                if (try_open(false)) {
+                    ++stats_.reopens;
+                    std::fprintf(stderr, "dexmond: %s: interface up, socket reopened (%lld reopens)\n", iface_.c_str(),
+                                 (long long)stats_.reopens);
+                } else {
+                    schedule_retry();
+                }
+            }
+            if (fd_ < 0) {
+                int64_t wait = retry_at_us_ - mono_us();
+                int64_t cap = int64_t(timeout_ms) * 1000;
+                if (wait > cap) wait = cap;
+                if (wait > 0) {
+                    timespec ts{time_t(wait / 1000000), long(wait % 1000000) * 1000};
+                    nanosleep(&ts, nullptr);
+                }
+                return 0;
+            }
+        }
+        pollfd p{fd_, POLLIN, 0};
+        int pr = poll(&p, 1, timeout_ms);
+        if (pr <= 0) {
+            if (pr == 0) idle_check();
+            return 0;
+        }
+        if (max > kBatch) max = kBatch;
+        for (unsigned i = 0; i < max; ++i) {
+            msgs_[i].msg_hdr.msg_control = ctrl_[i];
+            msgs_[i].msg_hdr.msg_controllen = sizeof ctrl_[i];
+            msgs_[i].msg_hdr.msg_flags = 0;
+        }
+        int n = recvmmsg(fd_, msgs_, unsigned(max), MSG_DONTWAIT, nullptr);
+        if (n < 0) {
+            int e = errno;
+            if (e == EAGAIN || e == EWOULDBLOCK || e == EINTR) return 0;
+            if (e == ENETDOWN || e == ENODEV || e == ENXIO) {
+                link_lost(e == ENETDOWN ? "interface down (ENETDOWN)" : "interface gone (ENODEV)");
+            } else {
+                std::fprintf(stderr, "dexmond: %s: recvmmsg: %s\n", iface_.c_str(), std::strerror(e));
+                link_lost("socket error");
+            }
+            return 0;
+        }
+        size_t k = 0;
+        for (int i = 0; i < n; ++i) {
+            if (msgs_[i].msg_len != sizeof(can_frame)) continue; // not classic CAN
+            const can_frame& cf = frames_[i];
+            Frame& f = out[k];
+            f = Frame{};
+            if (cf.can_id & CAN_RTR_FLAG) continue;
+            f.is_error = cf.can_id & CAN_ERR_FLAG;
+            f.is_extended = !f.is_error && (cf.can_id & CAN_EFF_FLAG);
+            f.id = f.is_error ? (cf.can_id & CAN_ERR_MASK) : f.is_extended ? (cf.can_id & CAN_EFF_MASK)
+                                                                           : (cf.can_id & CAN_SFF_MASK);
+            f.dlc = cf.can_dlc > 8 ? 8 : cf.can_dlc;
+            std::memcpy(f.data, cf.data, f.dlc);
+            f.rx_us = 0;
+            for (cmsghdr* c = CMSG_FIRSTHDR(&msgs_[i].msg_hdr); c; c = CMSG_NXTHDR(&msgs_[i].msg_hdr, c)) {
+                if (c->cmsg_level != SOL_SOCKET) continue;
+                if (c->cmsg_type == SCM_TIMESTAMPNS) {
+                    timespec ts;
+                    std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+                    f.rx_us = int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+                } else if (c->cmsg_type == SO_RXQ_OVFL) {
+                    uint32_t d;
+                    std::memcpy(&d, CMSG_DATA(c), sizeof d);
+                    stats_.kernel_drops = drops_base_ + int64_t(d);
+                }
+            }
+            if (f.rx_us == 0) f.rx_us = realtime_us();
+            ++k;
+        }
+        stats_.frames_read += int64_t(k);
+        last_rx_mono_us_ = mono_us();
+        return k;
+    }
+
+    int64_t now_us() const override { return realtime_us() - kGuardUs; }
+    const SourceStats& stats() const override { return stats_; }
+    const std::string& name() const override { return name_; }
+
+private:
+    bool setopt(int level, int opt, const void* v, socklen_t len, const char* what, bool quiet = false)
+    {
+        if (setsockopt(fd_, level, opt, v, len) == 0) return true;
+        if (!quiet) std::fprintf(stderr, "dexmond: %s: setsockopt %s: %s\n", iface_.c_str(), what, std::strerror(errno));
+        return false;
+    }
+
+    bool try_open(bool first)
+    {
+        unsigned idx = if_nametoindex(iface_.c_str());
+        if (idx == 0) {
+            if (first || !reported_down_) report_down("no such interface");
+            return false;
+        }
+        fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+        if (fd_ < 0) {
+            std::fprintf(stderr, "dexmond: %s: socket(PF_CAN): %s\n", iface_.c_str(), std::strerror(errno));
+            return false;
+        }
+        can_filter flt[state::kNumIds];
+        for (int i = 0; i < state::kNumIds; ++i) {
+            flt[i].can_id = state::kProtocolIds[size_t(i)];
+            flt[i].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        }
+        can_err_mask_t err = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED;
+        int off = 0, on = 1, rcv = kRcvBuf;
+        bool ok = setopt(SOL_CAN_RAW, CAN_RAW_FILTER, flt, sizeof flt, "CAN_RAW_FILTER") &&
+                  setopt(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err, sizeof err, "CAN_RAW_ERR_FILTER") &&
+                  setopt(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &off, sizeof off, "CAN_RAW_RECV_OWN_MSGS") &&
+                  setopt(SOL_CAN_RAW, CAN_RAW_LOOPBACK, &off, sizeof off, "CAN_RAW_LOOPBACK") &&
+                  setopt(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on, "SO_TIMESTAMPNS") &&
+                  setopt(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on, "SO_RXQ_OVFL");
+        if (ok && !setopt(SOL_SOCKET, SO_RCVBUFFORCE, &rcv, sizeof rcv, "SO_RCVBUFFORCE", true))
+            setopt(SOL_SOCKET, SO_RCVBUF, &rcv, sizeof rcv, "SO_RCVBUF");
+        sockaddr_can addr{};
+        addr.can_family = AF_CAN;
+        addr.can_ifindex = int(idx);
+        if (ok && bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+            std::fprintf(stderr, "dexmond: %s: bind: %s\n", iface_.c_str(), std::strerror(errno));
+            ok = false;
+        }
+        if (ok && !link_up()) {
+            if (first || !reported_down_) report_down("interface is down");
+            ok = false;
+        }
+        if (!ok) {
+            close_fd();
+            return false;
+        }
+        stats_.interface_up = true;
+        reported_down_ = false;
+        backoff_us_ = kBackoffMinUs;
+        last_rx_mono_us_ = last_check_mono_us_ = mono_us();
+        if (first) std::fprintf(stderr, "dexmond: %s: listening (listen-only, %d ids filtered)\n", iface_.c_str(), state::kNumIds);
+        return true;
+    }
+
+    bool link_up()
+    {
+        ifreq ifr{};
+        std::strncpy(ifr.ifr_name, iface_.c_str(), IFNAMSIZ - 1);
+        if (ioctl(fd_, SIOCGIFFLAGS, &ifr) != 0) return false;
+        return ifr.ifr_flags & IFF_UP;
+    }
+
+    // Once a second without traffic: is the link still up?
+    void idle_check()
+    {
+        int64_t now = mono_us();
+        if (now - last_check_mono_us_ < 1000000) return;
+        last_check_mono_us_ = now;
+        if (if_nametoindex(iface_.c_str()) == 0)
+            link_lost("interface gone");
+        else if (!link_up())
+            link_lost("interface down");
+    }
+
+    void report_down(const char* why)
+    {
+        stats_.interface_up = false;
+        reported_down_ = true;
+        std::fprintf(stderr, "dexmond: %s: %s; retrying with backoff\n", iface_.c_str(), why);
+    }
+
+    void link_lost(const char* why)
+    {
+        close_fd();
+        report_down(why);
+        backoff_us_ = kBackoffMinUs;
+        schedule_retry();
+    }
+
+    void schedule_retry()
+    {
+        retry_at_us_ = mono_us() + backoff_us_;
+        backoff_us_ = backoff_us_ * 2 > kBackoffMaxUs ? kBackoffMaxUs : backoff_us_ * 2;
+    }
+
+    void close_fd()
+    {
+        if (fd_ >= 0) {
+            close(fd_);
+            fd_ = -1;
+            drops_base_ = stats_.kernel_drops;
+        }
+    }
+
+    std::string iface_, name_;
+    int fd_ = -1;
+    SourceStats stats_;
+    int64_t drops_base_ = 0;
+    int64_t backoff_us_ = kBackoffMinUs, retry_at_us_ = 0;
+    int64_t last_rx_mono_us_ = 0, last_check_mono_us_ = 0;
+    bool reported_down_ = false;
+    mmsghdr msgs_[kBatch] = {};
+    iovec iov_[kBatch] = {};
+    can_frame frames_[kBatch] = {};
+    alignas(cmsghdr) char ctrl_[kBatch][CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t)) + 64] = {};
+};
+
+} // namespace
+
+std::unique_ptr<FrameSource> open_socketcan(const std::string& iface)
+{
+    if (iface.empty() || iface.size() >= IFNAMSIZ)
+        throw std::invalid_argument("--iface: '" + iface + "' is not an interface name (1.." +
+                                    std::to_string(IFNAMSIZ - 1) + " characters)");
+    return std::make_unique<SocketCanSource>(iface);
+}
+
+} // namespace dexmon::can

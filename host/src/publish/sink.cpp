@@ -1,0 +1,28 @@
+// LatencyWindow: ring of the latest samples, nearest-rank percentiles.
+#include "dexmon/publish/sink.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dexmon::publish {
+
+void LatencyWindow::add(double us) noexcept
+{
+    v_[n_ % kCapacity] = us;
+    if (n_ == 0 || us > max_) max_ = us;
+    ++n_;
+}
+
+double LatencyWindow::percentile(double p) noexcept
+{
+    size_t n = size();
+    if (n == 0) return 0.0;
+    std::copy(v_.begin(), v_.begin() + long(n), scratch_.begin());
+    double r = std::ceil(p / 100.0 * double(n)); // nearest rank, 1-based
+    size_t k = r < 1 ? 0 : size_t(r) - 1;
+    if (k >= n) k = n - 1;
+    std::nth_element(scratch_.begin(), scratch_.begin() + long(k), scratch_.begin() + long(n));
+    return scratch_[k];
+}
+
+} // namespace dexmon::publish

@@ -1,0 +1,416 @@
+/* Unit test of the daemon core without sockets: frames packed with the firmware codecs go
+ * in, LCM messages come out through a recording Sink. I_mean equals the Evaluator called
+ * directly on the same decoded state; output is invalid while a joint is stale; alarm
+ * timing of DEXTERITY_LOW and SENSOR_STALE; acknowledgement; STATUS counts; no heap. */
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include "dexmon/daemon/core.hpp"
+
+// CMocka last: its fail() macro would clash with the C++ headers.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cstdint>
+extern "C" {
+#include <cmocka.h>
+}
+
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+extern "C" void __libc_free(void*);
+
+// Every malloc of the process while counting is on (interposed; glibc's real one below).
+static bool g_count = false;
+static long g_mallocs = 0;
+extern "C" void* malloc(size_t n)
+{
+    if (g_count) ++g_mallocs;
+    return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t a, size_t b)
+{
+    if (g_count) ++g_mallocs;
+    return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, size_t n)
+{
+    if (g_count) ++g_mallocs;
+    return __libc_realloc(p, n);
+}
+extern "C" void free(void* p) { __libc_free(p); }
+
+using namespace dexmon;
+using can::Frame;
+
+namespace {
+
+constexpr int64_t T0 = 1702460000000000;
+constexpr int32_t DEX_LOW = 1, SENSOR_STALE = 3;
+
+struct DexRec {
+    int64_t utime;
+    bool valid;
+    int32_t reasons;
+    double i_mean;
+};
+struct JsRec {
+    int64_t utime;
+    bool partial;
+    double q[6], qd[6], qdd[6];
+    int16_t flags[6];
+    bool valid[6];
+};
+struct AlarmRec {
+    int64_t utime, seq;
+    int32_t code, instance;
+    int8_t state, severity;
+    bool active;
+};
+struct StatusRec {
+    int64_t utime, total, ok_181, sets, evaluations;
+    bool sync_present;
+};
+
+struct Recorder : publish::Sink {
+    std::vector<DexRec> dex;
+    std::vector<JsRec> js;
+    std::vector<AlarmRec> alarms;
+    std::vector<StatusRec> statuses;
+    bool record = true;
+    void joint_state(const dexmon_joint_state_t& m, int64_t) override
+    {
+        if (!record) return;
+        JsRec r{m.utime, bool(m.partial), {}, {}, {}, {}, {}};
+        for (int j = 0; j < 6; ++j) {
+            r.q[j] = m.q_rad[j];
+            r.qd[j] = m.qd_rad_s[j];
+            r.qdd[j] = m.qdd_rad_s2[j];
+            r.flags[j] = m.flags[j];
+            r.valid[j] = m.valid[j];
+        }
+        js.push_back(r);
+    }
+    void dexterity(const dexmon_dexterity_t& m, int64_t) override
+    {
+        if (record) dex.push_back({m.utime, bool(m.valid), m.invalid_reasons, m.i_mean_m});
+    }
+    void status(const dexmon_monitor_status_t& m) override
+    {
+        if (record) statuses.push_back({m.utime, m.frames_total, m.frames_ok[1], m.sample_sets, m.evaluations, bool(m.sync_present)});
+    }
+    void alarm(const dexmon_alarm_t& m) override
+    {
+        if (record) alarms.push_back({m.utime, m.seq, m.code, m.instance, m.state, m.severity, bool(m.active)});
+    }
+};
+
+Frame to_frame(const dxm_frame_t& d, int64_t t)
+{
+    Frame f;
+    f.id = d.id;
+    f.dlc = d.dlc;
+    for (int i = 0; i < 8; ++i) f.data[i] = d.data[i];
+    f.rx_us = t;
+    return f;
+}
+
+// The arm's bus as PROTOCOL.md times it, packed by the firmware codecs.
+struct Arm {
+    double q_deg[6] = {0, 30, -30, 0, 45, 0};
+    double qd[6] = {0.05, -0.03, 0.02, 0, 0.04, 0};
+    double pressure_mpa = 110.0;
+    uint8_t silent_joint = 0; // 1..6: that joint sends nothing
+    uint8_t sync = 0, js_c[7] = {}, jm_c[7] = {}, pr_c = 0;
+    int64_t k = 0; // period index
+
+    int32_t counts(int j, int64_t t) const
+    {
+        double q = q_deg[j] * M_PI / 180.0 + qd[j] * double(t - T0) * 1e-6;
+        return dxm_rad_to_counts(q);
+    }
+    // Frames of the next SYNC period, in bus order.
+    std::vector<Frame> period()
+    {
+        std::vector<Frame> out;
+        int64_t t = T0 + 2000 * k;
+        dxm_frame_t d;
+        sync = uint8_t(sync % 240 + 1);
+        dxm_sync_t s{sync};
+        dxm_pack_sync(&s, &d);
+        out.push_back(to_frame(d, t));
+        for (int j = 1; j <= 6; ++j) {
+            if (j == silent_joint) continue;
+            dxm_joint_state_t js{};
+            js.position_counts = counts(j - 1, t);
+            js.velocity_e4rad_s = dxm_rad_s_to_velocity(qd[j - 1]);
+            js.counter = js_c[j];
+            js.motor_enabled = true;
+            js_c[j] = dxm_counter_next(js_c[j]);
+            dxm_pack_joint_state(uint8_t(j), &js, &d);
+            out.push_back(to_frame(d, t + 100 * j));
+        }
+        if (k % 10 == 0) {
+            for (int j = 1; j <= 6; ++j) {
+                dxm_joint_motor_t jm{};
+                jm.current_ma = int16_t(100 * j);
+                jm.counter = jm_c[j];
+                jm_c[j] = dxm_counter_next(jm_c[j]);
+                dxm_pack_joint_motor(uint8_t(j), &jm, &d);
+                out.push_back(to_frame(d, t + 700 + 100 * j));
+            }
+            dxm_pressure_t p{};
+            p.pressure_kpa = dxm_pa_to_kpa(pressure_mpa * 1e6);
+            p.oil_temp_e2c = 250;
+            p.counter = pr_c;
+            pr_c = dxm_counter_next(pr_c);
+            dxm_pack_pressure(&p, &d);
+            out.push_back(to_frame(d, t + 1400));
+        }
+        if (k % 500 == 0) {
+            for (uint8_t n : {1, 2, 3, 4, 5, 6, 16}) {
+                dxm_heartbeat_t h{DXM_NMT_OPERATIONAL};
+                dxm_pack_heartbeat(n, &h, &d);
+                out.push_back(to_frame(d, t + 1500 + n));
+            }
+        }
+        ++k;
+        return out;
+    }
+};
+
+struct Fixture {
+    Config cfg;
+    ArmModel model;
+    Recorder rec;
+    std::unique_ptr<daemon::Core> core;
+    Fixture()
+    {
+        cfg = load_config("host/config/deepsea_arm.yaml");
+        model = load_arm_model(cfg.urdf_path, cfg);
+        core = std::make_unique<daemon::Core>(cfg, model, rec, "test");
+    }
+    void run(Arm& arm, int periods)
+    {
+        for (int i = 0; i < periods; ++i)
+            for (const Frame& f : arm.period()) core->on_frame(f);
+    }
+};
+
+// State changes of one alarm (the repeats published with each STATUS keep their seq).
+std::vector<AlarmRec> changes(const Recorder& r, int32_t code, int32_t inst)
+{
+    std::vector<AlarmRec> out;
+    int64_t seq = 0;
+    for (const AlarmRec& a : r.alarms)
+        if (a.code == code && a.instance == inst && a.seq > seq) {
+            out.push_back(a);
+            seq = a.seq;
+        }
+    return out;
+}
+int64_t count_alarms(const Recorder& r, int32_t code, int32_t inst) { return int64_t(changes(r, code, inst).size()); }
+
+// Every published I_mean equals a direct Evaluator call on the decoded state of the same
+// set (q from the JOINT_STATE message = the codec's counts -> rad, qd, qdd, pressure).
+void test_daemon_pipeline_i_mean_matches_evaluator(void** state)
+{
+    (void)state;
+    Fixture fx;
+    Arm arm;
+    arm.pressure_mpa = 45.0;
+    fx.run(arm, 400);
+    Evaluator direct(fx.model, fx.cfg);
+    assert_int_equal(fx.rec.dex.size(), fx.rec.js.size());
+    assert_true(fx.rec.dex.size() >= 399);
+    size_t valid = 0;
+    for (size_t i = 0; i < fx.rec.dex.size(); ++i) {
+        const DexRec& d = fx.rec.dex[i];
+        const JsRec& j = fx.rec.js[i];
+        assert_true(d.utime == j.utime);
+        EvalInput in;
+        for (int k = 0; k < 6; ++k) {
+            in.q_rad[k] = j.q[k];
+            in.qd_rad_s[k] = j.qd[k];
+            in.qdd_rad_s2[k] = j.qdd[k];
+        }
+        in.pressure_pa = i == 0 ? 0.0 : dxm_kpa_to_pa(dxm_pa_to_kpa(45e6)); // set 0: no PRESSURE yet
+        in.oil_temp_c = 2.5;
+        EvalResult r;
+        direct.evaluate(in, r);
+        if (std::fabs(d.i_mean - r.i_mean_m) > 1e-12 * std::fabs(r.i_mean_m))
+            fail_msg("set %zu: published I_mean %.15g, direct %.15g", i, d.i_mean, r.i_mean_m);
+        // the decoded q is the codec's: counts of the arm's angle
+        assert_true(std::fabs(j.q[1] - dxm_counts_to_rad(arm.counts(1, j.utime))) < 1e-12);
+        valid += d.valid;
+    }
+    // the first sets lack the pressure (sent at +1.4 ms): NO_DATA; all others valid
+    assert_false(fx.rec.dex[0].valid);
+    assert_int_equal(fx.rec.dex[0].reasons, state::kInvalidNoData);
+    assert_int_equal(valid, fx.rec.dex.size() - 1);
+    // at rest at q_typ the daemon gives MODEL.md §7's Table 2 column (+-0.001 m)
+    struct {
+        double mpa, want;
+    } table2[] = {{45.0, 0.384}, {70.0, 0.276}, {110.0, 0.122}};
+    for (const auto& c : table2) {
+        Fixture rest;
+        Arm still;
+        for (double& v : still.qd) v = 0;
+        still.pressure_mpa = c.mpa;
+        rest.run(still, 5);
+        const DexRec& d = rest.rec.dex.back();
+        assert_true(d.valid);
+        if (std::fabs(d.i_mean - c.want) > 0.001) fail_msg("%g MPa: I_mean %.4f, MODEL.md %.3f", c.mpa, d.i_mean, c.want);
+    }
+    // qdd estimated from the node's velocity: constant velocity -> 0 (first set: filter start)
+    for (int k = 0; k < 6; ++k) assert_true(std::fabs(fx.rec.js.back().qdd[k]) < 1e-9);
+}
+
+// Joint 3 falls silent for 100 ms: sets are partial and the output invalid at once, the
+// joint stale after 3 SYNC periods, SENSOR_STALE #3 raised on the next 10 ms alarm tick,
+// cleared 0.5 s (off-delay) after the joint is back; acknowledgement ends it.
+void test_daemon_pipeline_stale_joint_invalid(void** state)
+{
+    (void)state;
+    Fixture fx;
+    Arm arm;
+    arm.pressure_mpa = 10.0;
+    fx.run(arm, 250); // 0.5 s
+    size_t before = fx.rec.dex.size();
+    assert_true(fx.rec.dex.back().valid);
+    arm.silent_joint = 3;
+    fx.run(arm, 50); // 100 ms silent
+    arm.silent_joint = 0;
+    fx.run(arm, 400);
+    // the last frame of joint 3 was at T0 + 2000*249 + 300; stale after + 6000 us
+    int64_t last3 = T0 + 2000 * 249 + 300;
+    for (size_t i = before; i < before + 50; ++i) {
+        const DexRec& d = fx.rec.dex[i];
+        const JsRec& j = fx.rec.js[i];
+        assert_false(d.valid);
+        assert_true(d.reasons & state::kInvalidPartialSet);
+        assert_true(j.partial);
+        assert_false(j.valid[2]);
+        // closed by the next SYNC 2 ms after its own: stale once that is > last3 + 6000
+        bool stale = d.utime + 2000 > last3 + 6000;
+        if (bool(d.reasons & state::kInvalidJointStale) != stale || bool(j.flags[2] & 64) != stale)
+            fail_msg("set at %+lld us: reasons %d flags %d, stale expected %d", (long long)(d.utime - T0), d.reasons,
+                     j.flags[2], stale);
+    }
+    // the first set with joint 3 back closes complete and valid
+    assert_true(fx.rec.dex[before + 50].valid);
+    assert_true(fx.rec.js[before + 50].valid[2]);
+    // SENSOR_STALE #3: raised at the first alarm tick (10 ms grid from T0) after last3 + 6000
+    int64_t stale_at = last3 + 6000;
+    int64_t tick = T0 + ((stale_at - T0) / 10000 + 1) * 10000;
+    assert_int_equal(count_alarms(fx.rec, SENSOR_STALE, 3), 2);
+    std::vector<AlarmRec> ch = changes(fx.rec, SENSOR_STALE, 3);
+    const AlarmRec* up = &ch[0];
+    const AlarmRec* rtn = &ch[1];
+    assert_true(up->utime == tick);
+    assert_int_equal(up->state, 1); // UNACKED
+    assert_true(up->active);
+    // back: first frame at T0 + 2000*300 + 300 -> not stale from the tick at/after it; the
+    // off-delay 0.5 s runs from that tick
+    int64_t back = T0 + 2000 * 300 + 300;
+    int64_t back_tick = T0 + ((back - T0 + 9999) / 10000) * 10000;
+    assert_true(rtn->utime == back_tick + 500000);
+    assert_int_equal(rtn->state, 3); // RTN_UNACKED
+    assert_int_equal(fx.core->ack(SENSOR_STALE, 3, back_tick + 600000), 1);
+    assert_int_equal(int(fx.core->alarm_state(SENSOR_STALE, 3)), 0);
+    assert_int_equal(fx.core->ack(SENSOR_STALE, 3, back_tick + 600000), 0);
+    // no other joint was ever stale
+    assert_int_equal(count_alarms(fx.rec, SENSOR_STALE, 1), 0);
+}
+
+// 110 MPa: I_mean 0.122 m is below both levels: warning (#1) and critical (#2) go active
+// exactly 200 ms after the first valid set; ack of #2 -> ACKED; the pressure falls to
+// 10 MPa (I_mean ~0.47 m): both clear 1 s later, #1 -> RTN_UNACKED, #2 -> NORMAL.
+void test_daemon_pipeline_dexterity_low_alarm(void** state)
+{
+    (void)state;
+    Fixture fx;
+    Arm arm;
+    arm.pressure_mpa = 110.0;
+    fx.run(arm, 250); // to T0 + 0.5 s
+    // first valid set: the one of period 1 (pressure arrived at T0+1400); it closes at
+    // T0 + 2000 + 600; the alarms are updated at close times 2000 us apart
+    int64_t first_valid_close = T0 + 2000 + 600;
+    assert_true(fx.rec.dex[1].valid);
+    assert_true(fx.rec.dex[1].i_mean < 0.15);
+    for (int inst : {1, 2}) {
+        assert_int_equal(int(fx.core->alarm_state(DEX_LOW, inst)), 1);
+        assert_true(fx.core->alarm_changed_us(DEX_LOW, inst) == first_valid_close + 200000);
+    }
+    assert_int_equal(fx.core->ack(DEX_LOW, 2, T0 + 500000), 1);
+    assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 2)), 2); // ACKED
+    assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 1)), 1); // still UNACKED
+    arm.pressure_mpa = 10.0; // from the next PRESSURE frame, at T0 + 500000 + 1400
+    fx.run(arm, 750);        // to T0 + 2 s
+    // the first set closed after that frame: period 250's, closed at T0 + 500000 + 2000 + 600
+    int64_t clear_from = T0 + 500000 + 2000 + 600;
+    assert_true(fx.core->alarm_changed_us(DEX_LOW, 1) == clear_from + 1000000);
+    assert_true(fx.core->alarm_changed_us(DEX_LOW, 2) == clear_from + 1000000);
+    assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 1)), 3); // RTN_UNACKED
+    assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 2)), 0); // NORMAL
+    assert_true(fx.rec.dex.back().i_mean > 0.32);
+    // events published: #1 UNACKED, RTN_UNACKED; #2 UNACKED, ACKED, NORMAL; seq increasing
+    std::vector<int> s1, s2;
+    int64_t seq = 0;
+    for (const AlarmRec& a : fx.rec.alarms) {
+        if (a.code != DEX_LOW) continue;
+        if (a.seq > seq) { // a state change (repeats with the status carry the old seq)
+            (a.instance == 1 ? s1 : s2).push_back(a.state);
+            seq = a.seq;
+        }
+        assert_int_equal(a.severity, a.instance == 1 ? 2 : 3);
+    }
+    assert_true((s1 == std::vector<int>{1, 3}));
+    assert_true((s2 == std::vector<int>{1, 2, 0}));
+    // the NEAR_SINGULAR / TORQUE alarms of this posture stay quiet
+    assert_int_equal(count_alarms(fx.rec, 9, -1), 0);
+}
+
+// STATUS once a second of data time, counting exactly the frames before it; no heap
+// allocation per frame after warm-up; a replay-speed-independent result by construction.
+void test_daemon_pipeline_status_and_no_heap(void** state)
+{
+    (void)state;
+    Fixture fx;
+    Arm arm;
+    arm.pressure_mpa = 70.0;
+    fx.run(arm, 600); // warm-up, 1.2 s
+    assert_int_equal(fx.rec.statuses.size(), 1);
+    const StatusRec& s = fx.rec.statuses[0];
+    assert_true(s.utime == T0 + 1000000);
+    // frames with rx < T0 + 1 s: 500 periods of SYNC + 6 JS, 50 x (6 JM + PRESSURE), 7 HB
+    assert_int_equal(s.total, 500 * 7 + 50 * 7 + 7);
+    assert_int_equal(s.ok_181, 500);
+    assert_int_equal(s.sets, 500);
+    assert_true(s.sync_present);
+    fx.rec.record = false;
+    std::vector<std::vector<Frame>> periods;
+    for (int i = 0; i < 1000; ++i) periods.push_back(arm.period());
+    g_mallocs = 0;
+    g_count = true;
+    for (const auto& p : periods)
+        for (const Frame& f : p) fx.core->on_frame(f);
+    g_count = false;
+    assert_int_equal(g_mallocs, 0);
+    assert_true(fx.core->evaluations() == 1600);
+}
+
+} // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_daemon_pipeline_i_mean_matches_evaluator),
+        cmocka_unit_test(test_daemon_pipeline_stale_joint_invalid),
+        cmocka_unit_test(test_daemon_pipeline_dexterity_low_alarm),
+        cmocka_unit_test(test_daemon_pipeline_status_and_no_heap),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
