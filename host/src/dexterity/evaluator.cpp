@@ -92,12 +92,12 @@ void stage_kinematics(const ArmModel& m, const Vec6& q, Workspace& ws, EvalResul
     // Spatial inertia at the world origin.
     const double mass = m.mass_kg[k];
     const Vec3 c = ws.o_m[k] + ws.R[k] * m.com_m[k];
-    const Mat3 cx = skew(c);
-    Mat6& I = ws.I0[k];
-    I.topLeftCorner<3, 3>() = ws.R[k] * m.inertia_com_kg_m2[k] * ws.R[k].transpose() - mass * cx * cx;
-    I.topRightCorner<3, 3>() = mass * cx;
-    I.bottomLeftCorner<3, 3>() = -mass * cx;
-    I.bottomRightCorner<3, 3>() = mass * Mat3::Identity();
+    SpatialInertia& I = ws.I0[k];
+    I.m = mass;
+    I.h = mass * c;
+    I.I = ws.R[k] * m.inertia_com_kg_m2[k] * ws.R[k].transpose();
+    I.I.diagonal().array() += mass * c.squaredNorm();
+    I.I.noalias() -= mass * c * c.transpose();
     Rp = ws.R[k];
     pp = ws.o_m[k];
   }
@@ -122,7 +122,7 @@ void stage_velocities(const ArmModel&, const Vec6& qd, const Vec6& qdd, Workspac
 }
 
 void stage_crba(const ArmModel&, Workspace& ws, EvalResult& r) noexcept {
-  Mat6 Ic = Mat6::Zero();
+  SpatialInertia Ic;
   for (int k = kJoints - 1; k >= 0; --k) {
     Ic += ws.I0[k];
     const Vec6 F = Ic * ws.S[k];
@@ -151,28 +151,37 @@ void stage_gravity_buoyancy(const ArmModel& m, const EvalParams& p, Workspace& w
   project_back(ws, wo, r.O_nm);
 }
 
+// Along body k's segment x(s) = o + s seg (s in [0, 1]) the velocity v(s) = v0 + s dv and the
+// acceleration a(s) = a0 + s da are linear in s. Drag |v| v is integrated by the Gauss-Legendre
+// rule; the added-mass integrand is linear (its moment quadratic), which any Gauss-Legendre
+// rule with >= 2 points integrates exactly, so it is evaluated in that closed form.
+// Moments about the origin: integral of x(s) x F(s) = o x (sum F) + seg x (sum s F).
 void stage_morison(const ArmModel& m, const EvalParams& p, Workspace& ws, EvalResult& r) noexcept {
   std::array<Vec6, kJoints> wr, wm;
   for (int k = 0; k < kJoints; ++k) {
     const Vec3 seg = ws.R[k] * m.seg_end_m[k];
+    const Vec3& o = ws.o_m[k];
     const double l = seg.norm();
     const double kr = p.rho_w_kg_m3 * p.c_r * m.radius_m[k] * l;
     const double km = p.rho_w_kg_m3 * p.c_m * M_PI * m.radius_m[k] * m.radius_m[k] * l;
-    const Vec3 w = ws.v[k].head<3>();
-    Vec3 fr = Vec3::Zero(), mr = Vec3::Zero(), fm = Vec3::Zero(), mm = Vec3::Zero();
+    const Vec3 w = ws.v[k].head<3>(), al = ws.a[k].head<3>();
+    const Vec3 v0 = ws.v[k].tail<3>() + w.cross(o);
+    const Vec3 dv = w.cross(seg);
+    const Vec3 a0 = ws.a[k].tail<3>() + al.cross(o) + w.cross(v0);
+    const Vec3 da = al.cross(seg) + w.cross(dv);
+    Vec3 F = Vec3::Zero(), G = Vec3::Zero();
     for (int i = 0; i < m.quad_points; ++i) {
-      const Vec3 x = ws.o_m[k] + m.quad_s[i] * seg;
-      const Vec3 vx = ws.v[k].tail<3>() + w.cross(x);
-      const Vec3 ax = ws.a[k].tail<3>() + ws.a[k].head<3>().cross(x) + w.cross(vx);
-      const Vec3 Fr = (kr * m.quad_w[i] * vx.norm()) * vx;
-      const Vec3 Fm = (km * m.quad_w[i]) * ax;
-      fr += Fr;
-      mr += x.cross(Fr);
-      fm += Fm;
-      mm += x.cross(Fm);
+      const double s = m.quad_s[i];
+      const Vec3 vx = v0 + s * dv;
+      const Vec3 f = (m.quad_w[i] * vx.norm()) * vx;
+      F += f;
+      G += s * f;
     }
-    wr[k] << mr, fr;
-    wm[k] << mm, fm;
+    F *= kr;
+    G *= kr;
+    wr[k] << o.cross(F) + seg.cross(G), F;
+    const Vec3 Fm = km * (a0 + 0.5 * da), Gm = km * (0.5 * a0 + (1.0 / 3.0) * da);
+    wm[k] << o.cross(Fm) + seg.cross(Gm), Fm;
   }
   project_back(ws, wr, r.W_R_nm);
   project_back(ws, wm, r.W_M_nm);
@@ -229,7 +238,10 @@ void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept
   }
   r.i_mean_m = r.dis_m.sum() / 3;
 
-  Eigen::SelfAdjointEigenSolver<Mat3> ej(r.J_v * r.J_v.transpose(), Eigen::EigenvaluesOnly);
+  // Singular values of J_v from the eigenvalues of J_v J_v^T (closed form: the relative error
+  // of sigma_min is ~ eps * cond^2, i.e. 1e-8 at cond = 1e4; beyond that the arm is singular).
+  Eigen::SelfAdjointEigenSolver<Mat3> ej;
+  ej.computeDirect(r.J_v * r.J_v.transpose(), Eigen::EigenvaluesOnly);
   const Vec3 sv = ej.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   r.manipulability_m3 = sv[0] * sv[1] * sv[2];
   r.condition_number = sv[0] > 0 ? sv[2] / sv[0] : std::numeric_limits<double>::infinity();

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -69,6 +70,26 @@ struct EvalParams {
 
 EvalParams make_params(const Config& cfg);   // cfg must be valid (validate()); uses cfg.oil
 
+// Rigid-body spatial inertia about the world origin: mass, first moment h = m c, rotational
+// inertia I about the origin; operator* maps a spatial velocity (angular; linear) to momentum.
+struct SpatialInertia {
+  double m = 0;
+  Vec3 h = Vec3::Zero();
+  Mat3 I = Mat3::Zero();
+  Vec6 operator*(const Vec6& v) const {
+    Vec6 r;
+    r.head<3>() = I * v.head<3>() + h.cross(v.tail<3>());
+    r.tail<3>() = m * v.tail<3>() - h.cross(v.head<3>());
+    return r;
+  }
+  SpatialInertia& operator+=(const SpatialInertia& o) {
+    m += o.m;
+    h += o.h;
+    I += o.I;
+    return *this;
+  }
+};
+
 // Per-evaluation scratch, preallocated (all fixed size). World = root link frame.
 struct Workspace {
   std::array<Mat3, kJoints> R;      // body frames in world
@@ -76,7 +97,7 @@ struct Workspace {
   std::array<Vec3, kJoints> z;      // joint axes in world
   Vec3 tool_m;
   std::array<Vec6, kJoints> S;      // joint motion subspaces (angular; linear) at the world origin
-  std::array<Mat6, kJoints> I0;     // body spatial inertias at the world origin
+  std::array<SpatialInertia, kJoints> I0;  // body spatial inertias at the world origin
   std::array<Vec6, kJoints> v;      // body spatial velocities (angular; linear at origin)
   std::array<Vec6, kJoints> a;      // spatial accelerations with qdd
   std::array<Vec6, kJoints> a_b;    // spatial accelerations with qdd = 0 (bias)
