@@ -1,0 +1,29 @@
+# make bench: dexmon's evaluation against Pinocchio's crba + jacobian + rnea (C++ from the `pin`
+# wheel) on the same URDF in one run; writes build/bench/bench.md and bench/README.md's table.
+# The binary is in TEST_DEPS so that it is compiled by `make test` (not run: no timing in tests).
+PIN_PREFIX := $(abspath $(firstword $(wildcard $(VENV)/lib/python3*/site-packages/cmeel.prefix) \
+                                    $(VENV)/lib/python3.11/site-packages/cmeel.prefix))
+# From the wheel's lib/cmake/pinocchio/pinocchioTargets.cmake (pinocchio_headers, pinocchio_default).
+# No -march=native: the library's Eigen alignment would differ (segfaults).
+PIN_DEFS := -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
+            -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+            -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
+PIN_LDLIBS := -L$(PIN_PREFIX)/lib -lpinocchio_default -Wl,-rpath,$(PIN_PREFIX)/lib
+
+BENCH_SRCS := bench/dexmon_bench.cpp bench/pin_ref.cpp bench/alloc_count.cpp
+BENCH_BIN  := $(OUT)/bin/dexmon_bench
+BENCH_OUT  := $(BUILD)/bench
+TASKSET    := $(if $(shell command -v taskset 2>/dev/null),taskset -c $(shell echo $$(( $$(nproc) - 1 ))))
+
+$(call obj,bench/pin_ref.cpp): CPPFLAGS += -isystem $(PIN_PREFIX)/include $(PIN_DEFS)
+$(call obj,bench/dexmon_bench.cpp): CPPFLAGS += -DDEXMON_CONFIG_DEFAULT='"$(DEXMON_CONFIG_DEFAULT)"'
+$(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(DEXMON_MODEL_LIB)
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -o $@ $^ $(DEXMON_MODEL_LDLIBS) $(PIN_LDLIBS)
+
+TEST_DEPS += $(BENCH_BIN)
+
+.PHONY: bench
+bench: $(BENCH_BIN)
+	@mkdir -p $(BENCH_OUT)
+	$(TASKSET) $(BENCH_BIN) --out $(BENCH_OUT)/bench.md --readme bench/README.md
