@@ -11,7 +11,8 @@
 #   set in the guest: DEXMON_VM=1, DEXMON_VM_SHARE, DEXMON_VM_KERNEL (modprobe -d DIR MODULE).
 # Exit: CMD's status; 124 if the run timed out (--timeout, or DEXMON_VM_TIMEOUT, default 600);
 #   125 if the VM did not boot or set up (reason on stderr as "vm-run: ..." and in F).
-# Inside the VM already (DEXMON_VM=1) it just runs CMD. DEXMON_VM_VERBOSE=1 prints boot times.
+# Inside the VM already (DEXMON_VM=1) it just runs CMD. DEXMON_VM_VERBOSE=1 prints boot times;
+# DEXMON_VM_SMP (2) and DEXMON_VM_MEM_MB (1024) size the guest. KVM is not used (it hangs here).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -60,6 +61,7 @@ mkdir -p "$share"
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
+  ((${#pids[@]} == 0)) || wait "${pids[@]}" 2> /dev/null || true
   [ "${DEXMON_VM_KEEP:-}" = 1 ] && echo "vm-run: kept $run" >&2 || rm -rf "$run"
 }
 trap cleanup EXIT
@@ -83,7 +85,7 @@ cat "$run/err.out" >&2 & pids+=($!); err_pid=$!
 t0=$(date +%s.%N)
 set +e
 timeout -k 10 "$timeout_s" qemu-system-x86_64 \
-  -accel tcg${DEXMON_VM_TCG:-} -machine pc -cpu ${DEXMON_VM_CPU:-max} -smp ${DEXMON_VM_SMP:-2} -m 1024 \
+  -accel tcg -machine pc -cpu max -smp "${DEXMON_VM_SMP:-2}" -m "${DEXMON_VM_MEM_MB:-1024}" \
   -nodefaults -no-user-config -display none -vga none -monitor none -nic none -no-reboot \
   -kernel "$kdir/vmlinuz" -initrd "$initrd" \
   -append "console=ttyS0 quiet panic=-1 dexmon_share=$share dexmon_guest=$here/guest.sh" \
@@ -93,7 +95,10 @@ timeout -k 10 "$timeout_s" qemu-system-x86_64 \
   -device virtio-9p-pci,fsdev=s,mount_tag=share \
   -serial file:"$run/console.log" \
   -chardev pipe,id=out,path="$run/out" -serial chardev:out \
-  -chardev pipe,id=err,path="$run/err" -serial chardev:err
+  -chardev pipe,id=err,path="$run/err" -serial chardev:err &
+qpid=$!
+pids+=("$qpid")  # a TERM to us ends it too (timeout passes the signal on to QEMU)
+wait "$qpid"
 qrc=$?
 set -e
 t1=$(date +%s.%N)
