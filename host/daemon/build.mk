@@ -8,13 +8,14 @@ DAEMON_FW    := $(OUT)/lib/libdxm_fw.a
 DAEMON_MODEL := $(OUT)/lib/libdexmon_model.a
 DEXMOND      := $(OUT)/bin/dexmond
 INCLUDE_DIRS += host/include firmware/protocol
-ALL_BINS     += $(DAEMON_LIB)
-#TEST_DEPS   += $(DEXMOND)
+ALL_BINS     += $(DAEMON_LIB) $(DEXMOND)
+TEST_DEPS    += $(DEXMOND)
 
 $(DAEMON_LIB): $(call obj,$(DAEMON_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
+$(call obj,host/app/dexmond_main.cpp): CPPFLAGS += -DDEXMOND_CONFIG_DEFAULT='"$(CURDIR)/host/config/deepsea_arm.yaml"'
 $(DEXMOND): $(call obj,host/app/dexmond_main.cpp) $(DAEMON_LIB) $(DAEMON_MODEL) $(DAEMON_FW) $(LCM_C_LIB)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(DEXMON_MODEL_LDLIBS) -llcm -lz -lm

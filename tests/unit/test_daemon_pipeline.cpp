@@ -402,6 +402,33 @@ void test_daemon_pipeline_status_and_no_heap(void** state)
     assert_true(fx.core->evaluations() == 1600);
 }
 
+// A silent bus: no set forms, so every 100 ms (alarm ticks at T0 + k*10 ms, first one at
+// least 100 ms after the last set) an invalid DEXTERITY of the held values is published.
+void test_daemon_pipeline_silent_bus(void** state)
+{
+    (void)state;
+    Fixture fx;
+    Arm arm;
+    fx.run(arm, 100); // last set: SYNC at T0 + 198000, closed at + 600
+    size_t n = fx.rec.dex.size();
+    assert_int_equal(n, 100);
+    fx.core->advance(T0 + 550000);
+    assert_int_equal(fx.rec.dex.size(), n + 3);
+    const int64_t want_t[3] = {T0 + 300000, T0 + 400000, T0 + 500000};
+    for (size_t i = 0; i < 3; ++i) {
+        const DexRec& d = fx.rec.dex[n + i];
+        assert_true(d.utime == want_t[i]);
+        assert_false(d.valid);
+        assert_int_equal(d.reasons, state::kInvalidJointStale | state::kInvalidPressureStale | state::kInvalidPartialSet);
+        assert_true(std::fabs(d.i_mean - fx.rec.dex[n - 1].i_mean) < 1e-3); // held values
+        assert_false(fx.rec.js[n + i].valid[0]);
+    }
+    // frames again: sets resume at once
+    arm.k = 275;
+    fx.run(arm, 1);
+    assert_int_equal(fx.rec.dex.size(), n + 4);
+}
+
 } // namespace
 
 int main()
@@ -411,6 +438,7 @@ int main()
         cmocka_unit_test(test_daemon_pipeline_stale_joint_invalid),
         cmocka_unit_test(test_daemon_pipeline_dexterity_low_alarm),
         cmocka_unit_test(test_daemon_pipeline_status_and_no_heap),
+        cmocka_unit_test(test_daemon_pipeline_silent_bus),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

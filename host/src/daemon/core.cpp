@@ -162,6 +162,7 @@ void Core::start(int64_t t) noexcept
 {
     started_ = true;
     start_us_ = now_us_ = t;
+    last_set_us_ = last_snapshot_us_ = t;
     next_tick_us_ = t;
     next_status_us_ = t + status_period_us_;
     bus_.start(t);
@@ -256,11 +257,16 @@ void Core::log_sync_mode(int64_t t) noexcept
     sync_state_ = s;
 }
 
-void Core::process_set(const state::SampleSet& s) noexcept
+void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
 {
-    ++sets_seen_;
     const int64_t t = s.closed_us;
-    log_sync_mode(t);
+    if (snapshot) {
+        last_snapshot_us_ = t;
+    } else {
+        ++sets_seen_;
+        last_set_us_ = t;
+        log_sync_mode(t);
+    }
     uint32_t reasons = s.invalid_reasons;
     for (int n = 0; n < state::kNumNodes; ++n)
         if (bus_.node_lost(n, t)) reasons |= state::kInvalidNodeLost;
@@ -326,7 +332,7 @@ void Core::process_set(const state::SampleSet& s) noexcept
     dex_.manipulability_m3 = res_.manipulability_m3;
     dex_.condition_number = res_.condition_number;
     dex_.eval_time_us = eval_us;
-    if ((sets_seen_ - 1) % decimation_ == 0 || !have_pub_ || valid != last_pub_valid_) {
+    if (snapshot || (sets_seen_ - 1) % decimation_ == 0 || !have_pub_ || valid != last_pub_valid_) {
         sink_.dexterity(dex_, s.trigger_rx_us);
         have_pub_ = true;
         last_pub_valid_ = valid;
@@ -372,6 +378,11 @@ void Core::alarm_tick(int64_t t) noexcept
     e2e_ring_[size_t(e2e_ticks_ % n)] = cur;
     ++e2e_ticks_;
     update(i_e2e_, double(cur - old), t);
+    if (t - last_set_us_ >= kSnapshotUs && t - last_snapshot_us_ >= kSnapshotUs) {
+        state::SampleSet snap;
+        asm_.snapshot(t, snap);
+        process_set(snap, true);
+    }
 }
 
 void Core::update(int i, double v, int64_t t) noexcept

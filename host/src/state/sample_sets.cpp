@@ -58,16 +58,30 @@ void SampleAssembler::open(int64_t t_us, int32_t counter) noexcept
 
 void SampleAssembler::close(int64_t closed_us, int64_t trigger_rx_us, SampleSet& out) noexcept
 {
-    out.t_us = open_t_us_;
+    fill(open_t_us_, open_counter_, open_mask_, closed_us, trigger_rx_us, out);
+    ++sets_;
+    if (out.partial) ++partial_sets_;
+    open_ = false;
+}
+
+void SampleAssembler::snapshot(int64_t now_us, SampleSet& out) const noexcept
+{
+    fill(now_us, -1, 0, now_us, 0, out);
+}
+
+void SampleAssembler::fill(int64_t t_us, int32_t counter, uint8_t mask, int64_t closed_us, int64_t trigger_rx_us,
+                           SampleSet& out) const noexcept
+{
+    out.t_us = t_us;
     out.closed_us = closed_us;
     out.trigger_rx_us = trigger_rx_us;
-    out.sync_counter = open_counter_;
-    out.present_mask = open_mask_;
-    out.partial = open_mask_ != (1u << kJoints) - 1;
+    out.sync_counter = counter;
+    out.present_mask = mask;
+    out.partial = mask != (1u << kJoints) - 1;
     uint32_t reasons = out.partial ? uint32_t(kInvalidPartialSet) : 0u;
     for (int j = 0; j < kJoints; ++j) {
         JointSample s = latest_[j];
-        s.present = (open_mask_ >> j) & 1u;
+        s.present = (mask >> j) & 1u;
         s.stale = closed_us > joint_stale_at_us(j);
         s.qdd_rad_s2 = qdd_[j];
         if (s.stale) s.flags |= kFlagStale;
@@ -86,9 +100,6 @@ void SampleAssembler::close(int64_t closed_us, int64_t trigger_rx_us, SampleSet&
     if (!pressure_seen_) reasons |= kInvalidNoData;
     if (pressure_fault_) reasons |= kInvalidPressureFault;
     out.invalid_reasons = reasons;
-    ++sets_;
-    if (out.partial) ++partial_sets_;
-    open_ = false;
 }
 
 bool SampleAssembler::on_sync(uint8_t counter, int64_t rx_us, SampleSet& out) noexcept

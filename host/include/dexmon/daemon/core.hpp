@@ -23,6 +23,9 @@ namespace dexmon::daemon {
 // received at or after it, so a replay run as fast as possible gives the same messages,
 // alarms and staleness as in real time.
 //
+// While no sample set forms for 100 ms (a silent bus, no SYNC, startup), a snapshot of the
+// latest values (SampleAssembler::snapshot) is evaluated and published every 100 ms, invalid
+// (PARTIAL_SET, and JOINT_STALE / NO_DATA as they apply): never silence, never stale-valid.
 // Per sample set: evaluate the model on (q, qd, qdd, pressure, oil temperature); publish
 // JOINT_STATE every set and DEXTERITY every dexterity_decimation-th set and whenever its
 // validity changes. DEXTERITY.valid is false, with invalid_reasons set, while any input is
@@ -82,6 +85,7 @@ public:
 
     static constexpr int kMaxAlarms = 32;
     static constexpr int64_t kTickUs = 10000;
+    static constexpr int64_t kSnapshotUs = 100000;
 
 private:
     struct Slot {
@@ -94,7 +98,7 @@ private:
     };
     void start(int64_t t) noexcept;
     void configure(const Config& cfg);
-    void process_set(const state::SampleSet& s) noexcept;
+    void process_set(const state::SampleSet& s, bool snapshot = false) noexcept;
     void alarm_tick(int64_t t) noexcept;
     void emit_alarm(int i, int64_t t) noexcept;
     void fill_alarm(int i) noexcept;
@@ -117,6 +121,7 @@ private:
     int64_t next_tick_us_ = 0, next_status_us_ = 0, status_period_us_ = 1000000;
     int decimation_ = 1;
     int64_t sets_seen_ = 0, evaluations_ = 0;
+    int64_t last_set_us_ = 0, last_snapshot_us_ = 0;
     bool last_pub_valid_ = false, have_pub_ = false;
     bool sync_logged_ = false, sync_state_ = false;
 

@@ -105,6 +105,10 @@ public:
     void on_pressure(const dxm_pressure_t& pr, int64_t rx_us) noexcept;
     // Fires the earliest due deadline <= now (at most one set a call: loop while true).
     bool advance(int64_t now_us, SampleSet& out) noexcept;
+    // The latest values as a set "closed" at now_us with no joint present (partial,
+    // sync_counter -1, t_us = now_us), staleness as of now_us; not counted in sets(). What
+    // the core publishes, invalid, while no sample sets form (a silent bus).
+    void snapshot(int64_t now_us, SampleSet& out) const noexcept;
     // Time of the next deadline (partial close or SYNC-mode timeout), INT64_MAX if none.
     int64_t next_deadline_us() const noexcept;
 
@@ -125,6 +129,8 @@ private:
     enum class Mode { UNKNOWN, SYNC, ARRIVAL };
     void open(int64_t t_us, int32_t counter) noexcept;
     void close(int64_t closed_us, int64_t trigger_rx_us, SampleSet& out) noexcept;
+    void fill(int64_t t_us, int32_t counter, uint8_t mask, int64_t closed_us, int64_t trigger_rx_us,
+              SampleSet& out) const noexcept;
     void store_joint(uint8_t j, const dxm_joint_state_t& js, int64_t rx_us) noexcept;
 
     AssemblerParams p_;
