@@ -1,0 +1,169 @@
+#!/usr/bin/env python3
+"""Write the seed corpora fuzz/corpus/<target>/ from the repository's own inputs.
+
+frames:  slices of tests/data/faults.log.gz (around each injected CRC / drop / repeat fault)
+         and the worked examples of dxm_frames.h / dxm_e2e.h, as fuzz_frames.cpp records
+candump: the header example lines, tests/data/bad_logs/mixed.log(.gz), log slices
+config:  host/config/deepsea_arm.yaml and a few edits of it (accepted and rejected ones)
+urdf:    host/config/deepsea_arm.urdf and a few edits of it
+Deterministic: run it again and the files are byte-identical. Usage: fuzz/make_seeds.py
+"""
+import gzip
+import os
+import re
+import shutil
+import struct
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CORPUS = os.path.join(ROOT, "fuzz", "corpus")
+LOG_RE = re.compile(r"^\((\d+)\.(\d+)\) \S+ ([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$")
+
+
+def write(target, name, data):
+    d = os.path.join(CORPUS, target)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+
+
+def read(path):
+    with open(os.path.join(ROOT, path), "rb") as f:
+        return f.read()
+
+
+def log_lines(path):
+    with gzip.open(os.path.join(ROOT, path), "rt") as f:
+        return f.read().splitlines()
+
+
+def record(line, prev_us):
+    """One candump line -> a 14-byte fuzz_frames record (flags, id, dlc, data, dt)."""
+    m = LOG_RE.match(line)
+    sec, frac, ident, hexdata = m.groups()
+    us = int(sec) * 1000000 + int(frac.ljust(6, "0")[:6])
+    ident = int(ident, 16)
+    data = bytes.fromhex(hexdata)
+    flags = 0x01  # raw id
+    if len(m.group(3)) == 8:
+        flags = 0x04 if ident & 0x20000000 else 0x08
+        ident &= 0xFFFF
+    dt = 0 if prev_us is None else min(max(us - prev_us, 0), 0xFFFF)
+    rec = struct.pack("<BHB", flags, ident, len(data)) + data.ljust(8, b"\0") + struct.pack("<H", dt)
+    return rec, us
+
+
+def records(lines):
+    out, prev = b"", None
+    for ln in lines:
+        rec, prev = record(ln, prev)
+        out += rec
+    return out
+
+
+def frames_and_candump():
+    examples = [  # dxm_frames.h and dxm_e2e.h worked examples, in their order
+        "(1702460000.000000) can0 080#01",
+        "(1702460000.000150) can0 181#00000400393023C9",
+        "(1702460000.000300) can0 281#D2047B00C501055B",
+        "(1702460000.000450) can0 190#A0860100F811076F",
+        "(1702460000.000600) can0 701#05",
+        "(1702460000.002150) can0 181#000004003930249A",
+        "(1702460000.004150) can0 181#000004003930249A",
+        "(1702460000.006150) can0 181#00000400393026A0",
+        "(1702460000.008150) can0 181#00000400393027BC",
+        "(1702460000.010150) can0 181#0000040039302806",
+        "(1702460000.012150) can0 181#0000040039302F55",
+        "(1702460000.014150) can0 181#00000400393029",
+    ]
+    write("frames", "header_examples", records(examples))
+    # Error frames as candump logs them: bus-off, controller error-passive, restarted.
+    errors = ["(1.000000) can0 20000040#0000000000000000", "(1.000100) can0 20000004#0030000000000000",
+              "(1.000200) can0 20000100#0000000000000000", "(1.000300) can0 181#00000400393023C9",
+              "(1.000400) can0 12345678#0102"]
+    write("frames", "error_frames", records(errors))
+
+    log = log_lines("tests/data/faults.log.gz")
+    write("frames", "faults_start", records(log[:60]))
+    write("candump", "faults_start.log", "\n".join(log[:40]) + "\n")
+    # Slices around faults.expected's events (5 s crc 0x181, 9 s drop 0x182, 12 s repeat 0x183,
+    # 20 s node 2 silent, 32 s SYNC missing).
+    for t in (5, 9, 12, 20, 32):
+        key = "(%d.%06d)" % (1765000000 + t, 0)
+        i = next(k for k, ln in enumerate(log) if ln[: len(key) - 1] >= key[:-1])
+        write("frames", "faults_%02ds" % t, records(log[max(i - 10, 0): i + 50]))
+        write("candump", "faults_%02ds.log" % t, "\n".join(log[max(i - 5, 0): i + 20]) + "\n")
+
+    write("candump", "header_examples.log",
+          "(1702460000.123456) can0 181#A0B1C2D3E4F5A607\n(1702460000.123456) can0 080#01\n"
+          "(1702460000.123456) can0 20000040#0000000000000000\n(1.5) vcan0 7FF#\n"
+          "(1702460000.123456789) can0 12345678#0011223344556677\r\n  \t\n"
+          "(1.5) vcan0 123##0\n(1.5) vcan0 123#R\n(1.5) vcan0 123#_1\n(1.5) vcan0 800#\n")
+    write("candump", "mixed.log", read("tests/data/bad_logs/mixed.log"))
+    write("candump", "mixed.log.gz", read("tests/data/bad_logs/mixed.log.gz"))
+
+
+def config():
+    y = read("host/config/deepsea_arm.yaml").decode()
+    write("config", "deepsea_arm.yaml", y)
+
+    def edit(name, old, new):
+        assert old in y, (name, old)
+        write("config", name, y.replace(old, new, 1))
+
+    edit("mass_override.yaml", "  # mass_kg: [14, 18, 10, 11, 6, 6]", "  mass_kg: [14, 18, 10, 11, 6, 6]")
+    edit("oil_none.yaml", "oil: hydraulic_22 ", "oil: none ")
+    edit("oil_unknown.yaml", "oil: hydraulic_22 ", "oil: castor ")
+    edit("efficiency_above_1.yaml", "efficiency:           [0.75,", "efficiency:           [1.3,")
+    edit("five_ratios.yaml", "[160, 160, 160, 100, 100, 100]", "[160, 160, 160, 100, 100]")
+    edit("nan_radius.yaml", "radius_m:  [0.080,", "radius_m:  [.nan,")
+    edit("measured.yaml", "speed_mode: limit", "speed_mode: measured")
+    edit("unknown_field.yaml", "tool_link: tool", "tool_link: tool\ncolour: yellow")
+    edit("syntax_error.yaml", "links:", "links: [")
+    edit("pressures_decrease.yaml", "p_mpa:  [0, 45, 70, 110]", "p_mpa:  [0, 70, 45, 110]")
+    edit("anchors.yaml", "ratio:                [160, 160, 160, 100, 100, 100]",
+         "ratio: &r [160, 160, 160, 100, 100, 100]\n  c_v_m3_alias: *r")
+
+
+def urdf():
+    u = read("host/config/deepsea_arm.urdf").decode()
+    write("urdf", "deepsea_arm.urdf", u)
+
+    def edit(name, old, new):
+        assert old in u, (name, old)
+        write("urdf", name, u.replace(old, new, 1))
+
+    joint = re.search(r'<joint name="([^"]+)" type="revolute"', u).group(0)
+    edit("continuous.urdf", joint, joint.replace("revolute", "continuous"))
+    edit("prismatic.urdf", joint, joint.replace("revolute", "prismatic"))
+    edit("no_tool.urdf", '"tool"', '"tool_renamed"')
+    axis = re.search(r'<axis xyz="[^"]*"', u).group(0)
+    edit("zero_axis.urdf", axis, '<axis xyz="0 0 0"')
+    edit("inf_axis.urdf", axis, '<axis xyz="inf 0 0"')
+    mass = re.search(r'<mass value="[^"]*"', u).group(0)
+    edit("zero_mass.urdf", mass, '<mass value="0"')
+    edit("not_xml.urdf", "</robot>", "")
+    # A moving branch off the chain, and a fixed one (merged into its body).
+    first_link = re.search(r'<link name="([^"]+)"', u).group(1)
+    for name, jtype in (("moving_branch.urdf", "revolute"), ("fixed_branch.urdf", "fixed")):
+        extra = ('  <link name="extra"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" '
+                 'iyy="0.01" iyz="0" izz="0.01"/></inertial></link>\n'
+                 '  <joint name="extra_joint" type="%s"><parent link="%s"/><child link="extra"/>'
+                 '<origin xyz="0 0.1 0"/><axis xyz="0 0 1"/>'
+                 '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>\n</robot>') % (jtype, first_link)
+        write("urdf", name, u.replace("</robot>", extra, 1))
+
+
+def main():
+    for t in ("frames", "candump", "config", "urdf"):
+        shutil.rmtree(os.path.join(CORPUS, t), ignore_errors=True)
+    frames_and_candump()
+    config()
+    urdf()
+    for t in sorted(os.listdir(CORPUS)):
+        files = os.listdir(os.path.join(CORPUS, t))
+        size = sum(os.path.getsize(os.path.join(CORPUS, t, f)) for f in files)
+        print(f"{t}: {len(files)} seeds, {size} bytes")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Run each libFuzzer target for SECONDS (-max_total_time), one after the other, on the seeds
+# in fuzz/corpus/<target>/ plus the corpus grown so far in $FUZZ_OUT/corpus/<target>/ (new
+# inputs are written there). Prints one line per target (executions, coverage, corpus files
+# before -> after) and, for a crash, the tail of its log and the saved input. Exit 1 if any
+# target crashed, leaked, timed out or ran out of memory.
+# usage: FUZZ_OUT=build/fuzz fuzz/run.sh SECONDS TARGET...
+set -uo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:?usage: run.sh SECONDS TARGET...}
+shift
+out=${FUZZ_OUT:-build/fuzz}
+
+# Per target: a dictionary if there is one; the replay reader logs malformed lines on
+# stderr, so the candump target runs with the target's stderr closed (libFuzzer and the
+# sanitizers keep their own copy, fuzz_util.hpp's FUZZ_CHECK too).
+extra_args() {
+  local t=$1 a=()
+  [ -f "fuzz/dict/$t.dict" ] && a+=("-dict=fuzz/dict/$t.dict")
+  [ "$t" = candump ] && a+=("-close_fd_mask=2")
+  echo "${a[@]}"
+}
+
+count() { find "$1" -maxdepth 1 -type f | wc -l; }
+
+# Third-party leaks with a reproducer in fuzz/findings/ are suppressed (fuzz/lsan.supp).
+export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+
+failed=()
+for t in "$@"; do
+  bin=$out/bin/fuzz_$t
+  corpus=$out/corpus/$t
+  art=$out/artifacts/$t
+  log=$out/logs/$t.log
+  mkdir -p "$corpus" "$art" "$out/logs"
+  seeds=$(count "fuzz/corpus/$t")
+  before=$(count "$corpus")
+  echo "==> fuzz $t: ${secs}s, $seeds seeds, $before inputs in $corpus"
+  # shellcheck disable=SC2046
+  "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+         -artifact_prefix="$art/" $(extra_args "$t") "$corpus" "fuzz/corpus/$t" > "$log" 2>&1
+  rc=$?
+  after=$(count "$corpus")
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  inited=$(grep -m1 -E '^#[0-9]+[[:space:]]+INITED' "$log" | sed -E 's/.*cov: ([0-9]+) ft: ([0-9]+) corp: ([0-9]+).*/cov \1 ft \2 corp \3/')
+  last=$(grep -E '^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse|DONE|INITED)' "$log" | tail -1 | sed -E 's/.*cov: ([0-9]+) ft: ([0-9]+) corp: ([0-9]+).*/cov \1 ft \2 corp \3/')
+  if [ "$rc" = 0 ]; then
+    echo "fuzz $t: ok, ${execs:-?} runs (${speed:-?}/s), start [$inited] end [$last], corpus dir $before -> $after files"
+  else
+    echo "fuzz $t: FAILED (exit $rc) after ${execs:-?} runs; log $log; tail:"
+    grep -v -E '^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse)' "$log" | tail -60 | sed 's/^/    /'
+    ls -l "$art" | sed 's/^/    /'
+    failed+=("$t")
+  fi
+done
+if ((${#failed[@]})); then
+  echo "fuzz: crashes in ${failed[*]} (inputs under $out/artifacts/)"
+  exit 1
+fi
+echo "fuzz: $# targets, ${secs}s each, no crash"
