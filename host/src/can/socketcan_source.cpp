@@ -36,7 +36,7 @@ int64_t mono_us()
 
 constexpr unsigned kBatch = 64;
 constexpr int kRcvBuf = 8 << 20;
-constexpr int64_t kBackoffMinUs = 100000, kBackoffMaxUs = 5000000, kGuardUs = 1000;
+constexpr int64_t kBackoffMinUs = 100000, kBackoffMaxUs = 1000000, kGuardUs = 1000;
 
 class SocketCanSource final : public FrameSource {
 public:
@@ -189,6 +189,7 @@ private:
             close_fd();
             return false;
         }
+        if (!stats_.interface_up) stats_.interface_changed_us = realtime_us();
         stats_.interface_up = true;
         reported_down_ = false;
         backoff_us_ = kBackoffMinUs;
@@ -219,6 +220,7 @@ private:
 
     void report_down(const char* why)
     {
+        if (stats_.interface_up) stats_.interface_changed_us = realtime_us();
         stats_.interface_up = false;
         reported_down_ = true;
         std::fprintf(stderr, "dexmond: %s: %s; retrying with backoff\n", iface_.c_str(), why);

@@ -246,15 +246,24 @@ void Core::advance(int64_t now_us) noexcept
     if (now_us > now_us_) now_us_ = now_us;
 }
 
+// One stderr line per change of grouping mode, at most one a second (a flapping bus is
+// summarised: the next line says how many changes it stands for).
 void Core::log_sync_mode(int64_t t) noexcept
 {
     bool s = asm_.sync_present();
-    if (sync_logged_ && s == sync_state_) return;
-    if (sync_logged_ || !s)
-        std::fprintf(stderr, "dexmond: t=%" PRId64 " us: %s\n", t,
-                     s ? "SYNC present: grouping sample sets by SYNC" : "no SYNC on the bus: grouping by arrival");
+    if (sync_logged_ && s == sync_state_ && mode_suppressed_ == 0) return;
+    bool first = !sync_logged_;
+    if (!first && s != sync_state_) ++mode_suppressed_;
     sync_logged_ = true;
     sync_state_ = s;
+    if (first && s) return; // the normal start: nothing to say
+    if (!first && t - mode_log_us_ < 1000000) return;
+    std::fprintf(stderr, "dexmond: t=%" PRId64 " us: %s", t,
+                 s ? "SYNC present: grouping sample sets by SYNC" : "no SYNC on the bus: grouping by arrival");
+    if (mode_suppressed_ > 1) std::fprintf(stderr, " (%" PRId64 " mode changes in the last second)", mode_suppressed_);
+    std::fputc('\n', stderr);
+    mode_log_us_ = t;
+    mode_suppressed_ = 0;
 }
 
 void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
@@ -370,7 +379,9 @@ void Core::alarm_tick(int64_t t) noexcept
     for (int n = 0; n < state::kNumNodes; ++n) update(i_lost_ + n, bus_.node_lost(n, t) ? 1.0 : 0.0, t);
     update(i_bus_off_, bus_.bus_state() == state::BusState::BUS_OFF ? 1.0 : 0.0, t);
     update(i_passive_, bus_.bus_state() == state::BusState::ERROR_PASSIVE ? 1.0 : 0.0, t);
-    update(i_iface_, src_.interface_up ? 0.0 : 1.0, t);
+    // the interface state as of t (a tick may run late, after the source saw a change)
+    bool up = t >= src_.interface_changed_us ? src_.interface_up : !src_.interface_up;
+    update(i_iface_, up ? 0.0 : 1.0, t);
     // E2E errors over the last 1 s (100 ticks back); during the first second, since the start
     const int64_t n = int64_t(e2e_ring_.size()); // 101
     int64_t cur = bus_.e2e_errors();
@@ -378,6 +389,7 @@ void Core::alarm_tick(int64_t t) noexcept
     e2e_ring_[size_t(e2e_ticks_ % n)] = cur;
     ++e2e_ticks_;
     update(i_e2e_, double(cur - old), t);
+    if (mode_suppressed_ && t - mode_log_us_ >= 1000000) log_sync_mode(t);
     if (t - last_set_us_ >= kSnapshotUs && t - last_snapshot_us_ >= kSnapshotUs) {
         state::SampleSet snap;
         asm_.snapshot(t, snap);
@@ -421,7 +433,7 @@ void Core::fill_alarm(int i) noexcept
     al_.severity = int8_t(s.m.params().severity);
     al_.state = int8_t(s.m.state());
     al_.active = s.m.active();
-    al_.value = s.m.last_value();
+    al_.value = s.change_value;
     al_.threshold = s.threshold;
     al_.unit = mut(s.unit);
     const char* dir = s.m.params().direction == alarm::Direction::LOW ? "below" : "above";
@@ -435,7 +447,7 @@ void Core::fill_alarm(int i) noexcept
     case NEAR_SINGULAR:
     {
         const char* u = std::strcmp(s.unit, "1") == 0 ? "" : s.unit;
-        std::snprintf(text_, sizeof text_, "%s%s: %.4g%s%s %s %.4g%s%s", s.name, inst, s.m.last_value(), *u ? " " : "",
+        std::snprintf(text_, sizeof text_, "%s%s: %.4g%s%s %s %.4g%s%s", s.name, inst, s.change_value, *u ? " " : "",
                       u, s.m.active() ? dir : "back from", s.threshold, *u ? " " : "", u);
     }
         break;
@@ -449,6 +461,7 @@ void Core::emit_alarm(int i, int64_t t) noexcept
 {
     Slot& s = slots_[size_t(i)];
     s.seq = ++alarm_seq_;
+    s.change_value = s.m.last_value();
     fill_alarm(i);
     std::fprintf(stderr, "dexmond: t=%" PRId64 " us: alarm %s [%s] %s\n", t, alarm::severity_name(s.m.params().severity),
                  alarm::state_name(s.m.state()), text_);
@@ -480,7 +493,7 @@ void Core::publish_status(int64_t now_us) noexcept
         sta_.nmt[n] = bus_.node_nmt_state(n);
         sta_.lost_flag[n] = bus_.node_lost(n, now_us);
     }
-    st_.sync_present = asm_.sync_present();
+    st_.sync_present = asm_.sync_seen(now_us);
     st_.sample_sets = asm_.sets();
     st_.sample_sets_partial = asm_.partial_sets();
     st_.evaluations = evaluations_;
@@ -495,9 +508,7 @@ void Core::publish_status(int64_t now_us) noexcept
         std::copy(eval_ns_.begin(), eval_ns_.begin() + long(ne), scratch_.begin());
         std::nth_element(scratch_.begin(), scratch_.begin() + long((ne - 1) / 2), scratch_.begin() + long(ne));
         st_.eval_time_p50_us = scratch_[(ne - 1) / 2];
-    } else {
-        st_.eval_time_p50_us = 0;
-    }
+    } // else: no evaluation this period, keep the last median
     eval_n_ = 0;
     sink_.status(st_);
     for (int i = 0; i < n_slots_; ++i)

@@ -157,6 +157,12 @@ bool SampleAssembler::on_joint_state(uint8_t joint, const dxm_joint_state_t& js,
     if (joint < 1 || joint > kJoints) return false;
     uint8_t bit = uint8_t(1u << (joint - 1));
     if (mode_ == Mode::UNKNOWN && first_js_us_ < 0) first_js_us_ = rx_us;
+    // JOINT_STATE keeps coming without SYNC: group by arrival
+    if ((mode_ == Mode::SYNC && rx_us - last_sync_us_ > p_.no_sync_after_us) ||
+        (mode_ == Mode::UNKNOWN && rx_us - first_js_us_ > p_.no_sync_after_us)) {
+        mode_ = Mode::ARRIVAL;
+        first_js_us_ = -1;
+    }
     bool closed = false;
     if (mode_ == Mode::ARRIVAL) {
         if (open_ && ((open_mask_ & bit) || rx_us - open_t_us_ >= p_.sync_period_us / 2)) {
@@ -207,27 +213,20 @@ void SampleAssembler::on_pressure(const dxm_pressure_t& pr, int64_t rx_us) noexc
 
 int64_t SampleAssembler::next_deadline_us() const noexcept
 {
-    int64_t d = std::numeric_limits<int64_t>::max();
-    if (open_) d = open_t_us_ + p_.partial_after_us;
-    if (mode_ == Mode::SYNC && last_sync_us_ + p_.no_sync_after_us + 1 < d) d = last_sync_us_ + p_.no_sync_after_us + 1;
-    if (mode_ == Mode::UNKNOWN && first_js_us_ >= 0 && first_js_us_ + p_.no_sync_after_us + 1 < d)
-        d = first_js_us_ + p_.no_sync_after_us + 1;
-    return d;
+    return open_ ? open_t_us_ + p_.partial_after_us : std::numeric_limits<int64_t>::max();
 }
 
 bool SampleAssembler::advance(int64_t now_us, SampleSet& out) noexcept
 {
     start(now_us);
-    for (;;) {
-        int64_t d = next_deadline_us();
-        if (d > now_us) return false;
-        if (open_ && d == open_t_us_ + p_.partial_after_us) {
-            close(d, 0, out);
-            return true;
-        }
-        mode_ = Mode::ARRIVAL; // SYNC gone, or never there while JOINT_STATE arrives
-        first_js_us_ = -1;
-    }
+    if (!open_ || now_us < open_t_us_ + p_.partial_after_us) return false;
+    close(open_t_us_ + p_.partial_after_us, 0, out);
+    return true;
+}
+
+bool SampleAssembler::sync_seen(int64_t now_us) const noexcept
+{
+    return any_sync_ && now_us - last_sync_us_ <= p_.no_sync_after_us;
 }
 
 } // namespace dexmon::state

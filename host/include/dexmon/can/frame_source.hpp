@@ -27,6 +27,7 @@ struct SourceStats {
     int64_t kernel_drops = 0;     // SO_RXQ_OVFL drop counter (cumulative over reopens), count
     int64_t reopens = 0;          // successful reopens after the interface went down, count
     bool interface_up = true;     // false while the interface is down or gone
+    int64_t interface_changed_us = 0; // when interface_up last changed (now_us() time base)
     bool at_end = false;          // a replay reached its end
 };
 

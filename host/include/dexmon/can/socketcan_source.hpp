@@ -22,7 +22,7 @@ namespace dexmon::can {
 // It never calls write/send: the monitor is listen-only (PROTOCOL.md).
 // Link trouble: ENETDOWN / ENODEV / ENXIO from recvmmsg, POLLERR/POLLHUP, or the interface
 // found not IFF_UP (checked each second while idle) -> close, stats().interface_up = false,
-// one stderr line; reopen attempts after 100 ms, doubling to 5 s; on success
+// one stderr line; reopen attempts after 100 ms, doubling to 1 s; on success
 // stats().reopens += 1 and one stderr line. kernel_drops adds up over reopened sockets.
 // now_us() is CLOCK_REALTIME minus 1 ms (a guard so a frame still queued in the socket is
 // not overtaken by the daemon's deadlines).

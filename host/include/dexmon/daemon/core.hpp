@@ -49,7 +49,7 @@ namespace dexmon::daemon {
 //   E2E_ERRORS [-1]: dropped frames (WRONG_CRC + REPEATED + INVALID) + inferred lost frames
 //       over the last 1 s (the first second: since the start), 1/s, HIGH; on the alarm tick.
 // Every state change is published on ALARM (seq + 1) and logged on stderr; every
-// non-NORMAL alarm is published again (same seq) with each STATUS.
+// non-NORMAL alarm is published again (same seq, utime, value and text) with each STATUS.
 // Acks (ALARM_ACK): code -1 = every code, instance -1 = every instance.
 class Core {
 public:
@@ -94,6 +94,7 @@ private:
         const char* unit = "";
         alarm::Machine m;
         int64_t seq = 0;          // seq of its last event
+        double change_value = 0;  // the monitored value at that change
         double threshold = 0;     // for the message
     };
     void start(int64_t t) noexcept;
@@ -124,6 +125,7 @@ private:
     int64_t last_set_us_ = 0, last_snapshot_us_ = 0;
     bool last_pub_valid_ = false, have_pub_ = false;
     bool sync_logged_ = false, sync_state_ = false;
+    int64_t mode_log_us_ = 0, mode_suppressed_ = 0;
 
     // alarms
     std::array<Slot, kMaxAlarms> slots_{};

@@ -73,7 +73,8 @@ struct SampleSet {
 //   - at SYNC rx + partial_after_us an open set is closed partial;
 //   - a JOINT_STATE with no open set (after the set closed, before the first SYNC) only
 //     updates that joint's latest value (counted in orphan_frames()).
-// Arrival mode (no SYNC for no_sync_after_us, or none ever and JOINT_STATE for that long):
+// Arrival mode, entered when a JOINT_STATE arrives more than no_sync_after_us after the last
+// SYNC (or, with no SYNC ever, after the first JOINT_STATE); a silent bus changes nothing:
 //   - the first JOINT_STATE opens a set at its rx time; a joint already in the set, or a
 //     frame sync_period_us/2 or more after the set's first one (the next period's burst),
 //     closes it (partial) and opens the next; six distinct joints close it complete; first
@@ -103,16 +104,17 @@ public:
     bool on_joint_state(uint8_t joint, const dxm_joint_state_t& js, int64_t rx_us, SampleSet& out) noexcept;
     void on_joint_motor(uint8_t joint, const dxm_joint_motor_t& jm, int64_t rx_us) noexcept;
     void on_pressure(const dxm_pressure_t& pr, int64_t rx_us) noexcept;
-    // Fires the earliest due deadline <= now (at most one set a call: loop while true).
+    // Closes the open set (partial) when its deadline <= now; true if it did.
     bool advance(int64_t now_us, SampleSet& out) noexcept;
     // The latest values as a set "closed" at now_us with no joint present (partial,
     // sync_counter -1, t_us = now_us), staleness as of now_us; not counted in sets(). What
     // the core publishes, invalid, while no sample sets form (a silent bus).
     void snapshot(int64_t now_us, SampleSet& out) const noexcept;
-    // Time of the next deadline (partial close or SYNC-mode timeout), INT64_MAX if none.
+    // Time of the next deadline (the open set's partial close), INT64_MAX if none.
     int64_t next_deadline_us() const noexcept;
 
-    bool sync_present() const noexcept { return mode_ == Mode::SYNC; }
+    bool sync_present() const noexcept { return mode_ == Mode::SYNC; }  // grouping by SYNC
+    bool sync_seen(int64_t now_us) const noexcept; // a SYNC within no_sync_after_us of now
     int64_t sets() const noexcept { return sets_; }
     int64_t partial_sets() const noexcept { return partial_sets_; }
     int64_t orphan_frames() const noexcept { return orphans_; }
