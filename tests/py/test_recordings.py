@@ -400,3 +400,19 @@ def test_recordings_regenerate(name, tmp_path):
     if name == "faults":
         with open(os.path.join(DATA, "faults.expected"), "rb") as f:
             assert exp.read_bytes() == f.read()
+
+
+@pytest.mark.parametrize("text,where", [
+    ("duration_s 10\noil water\n", ":2: field 'oil'"),
+    ("at 1 crc 0x701 2\n", ":1: field 'can_id'"),
+    ("pressure 1 10\npressure 0.5 20\n", ":2: field 't_s'"),
+])
+def test_recordings_sim_rejects_bad_scenario(text, where, tmp_path):
+    """dexmon-sim on a bad scenario: exit 2, a message naming the file, line and field."""
+    bad = tmp_path / "bad.scenario"
+    bad.write_text(text)
+    r = subprocess.run([SIM, str(bad), "--log", str(tmp_path / "x.log")], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert f"{bad}{where}" in r.stderr, r.stderr
+    r = subprocess.run([SIM, str(bad)], capture_output=True, text=True)  # no output chosen
+    assert r.returncode == 2 and "exactly one of --log, --iface" in r.stderr

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# Each bundled recording (tests/data/*.log.gz, made by dexmon-sim) replays with canplayer
+# (via vcan_scripts/replay.sh, -t: no gaps, so each takes seconds, not minutes) onto IFACE,
+# and candump -L receives exactly the recording's frames: the same count, the same id#data
+# in the same order. canplayer runs pinned to one CPU: the kernel queues a vcan frame on the
+# sending CPU's backlog, so a sender that migrates between CPUs can reorder frames.
+# usage: test_replay_recordings.sh [iface]   (default vcan0; run by tests/integration/run.sh)
+set -euo pipefail
+source "$(dirname "$0")/lib.sh"
+iface=${1:-vcan0}
+require_iface "$iface"
+recordings=(tank_hydraulic_22 tank_hydraulic_10 tank_synthetic faults)
+# About 17 s for 486k frames in an idle 2-CPU TCG VM (several times that on a loaded host),
+# so the time is reported, not checked.
+pin_tx=() pin_rx=()
+if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
+
+# candump's match-all receivers on IFACE (/proc/net/can/rcvlist_all, one line each)
+receivers() { awk -v d="$iface" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
+bound() { (($(receivers) > before)); }  # re-evaluated at each poll of wait_for
+
+for name in "${recordings[@]}"; do
+  gz=$DXM_ROOT/tests/data/$name.log.gz
+  if [ ! -r "$gz" ]; then
+    tap_not_ok "$name: recording exists" "missing $gz"
+    continue
+  fi
+  log=$T/$name.log
+  zcat "$gz" > "$log"
+  want=$(grep -c '^(' "$log")
+  before=$(receivers)
+  # -r: 64 MiB receive buffer so candump never drops while canplayer runs flat out;
+  # -n: exit after the expected count; -T: or after 20 s without a frame.
+  bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 20000 "$iface" > "$T/$name.dump" 2> "$T/$name.err"
+  dump_pid=$BG_PID
+  if ! wait_for 10 bound; then
+    tap_not_ok "$name: candump bound on $iface" "rcvlist_all has $(receivers) entries"
+    bg_stop "$dump_pid" || true
+    continue
+  fi
+  t0=$(date +%s.%N)
+  tap_check "$name: replay.sh -t exits 0" "${pin_tx[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" "$log" "$iface" -t
+  wait_for_exit 30 "$dump_pid" || true
+  t1=$(date +%s.%N)
+  bg_stop "$dump_pid" || true
+  got=$(wc -l < "$T/$name.dump")
+  tap_is "$name: candump received $want frames" "$got" "$want"
+  tap_check "$name: the same id#data in the same order" \
+    cmp <(awk '/^\(/ { print $3 }' "$log") <(awk '{ print $3 }' "$T/$name.dump")
+  awk -v n="$name" -v f="$want" -v a="$t0" -v b="$t1" 'BEGIN { printf "# %s: %d frames replayed in %.1f s\n", n, f, b - a }'
+  rm -f "$log" "$T/$name.dump"
+done
+
+# dexmon-sim --iface: the real-time output puts the same frames on the bus as --log writes
+# (same scenario and seed), paced by the sim clock (--speed 4: 2 s of sim time in ~0.5 s).
+sim=$DXM_OUT/bin/dexmon-sim
+if [ -x "$sim" ]; then
+  scen=$DXM_ROOT/tests/data/faults.scenario
+  "$sim" "$scen" --duration 2 --log "$T/sim.log" --quiet
+  want=$(wc -l < "$T/sim.log")
+  before=$(receivers)
+  bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 20000 "$iface" > "$T/sim.dump" 2> "$T/sim.err"
+  dump_pid=$BG_PID
+  wait_for 10 bound || tap_not_ok "dexmon-sim: candump bound on $iface"
+  t0=$(date +%s.%N)
+  tap_check "dexmon-sim --iface $iface --speed 4 exits 0" \
+    "${pin_tx[@]}" "$sim" "$scen" --duration 2 --iface "$iface" --speed 4 --quiet
+  t1=$(date +%s.%N)
+  wait_for_exit 30 "$dump_pid" || true
+  bg_stop "$dump_pid" || true
+  tap_is "dexmon-sim --iface: candump received $want frames" "$(wc -l < "$T/sim.dump")" "$want"
+  tap_check "dexmon-sim --iface: the same id#data in the same order as --log" \
+    cmp <(awk '{ print $3 }' "$T/sim.log") <(awk '{ print $3 }' "$T/sim.dump")
+  # paced: not faster than 2 s / 4 (the last frame is due at ~2 s of sim time)
+  tap_check "dexmon-sim --iface: paced by the sim clock (>= 0.45 s for 2 s at --speed 4)" \
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f s\n", b - a; exit !(b - a >= 0.45) }'
+else
+  tap_not_ok "dexmon-sim is built" "missing $sim (make $DXM_OUT/bin/dexmon-sim)"
+fi
+
+tap_done
