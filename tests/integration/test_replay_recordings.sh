@@ -33,7 +33,7 @@ for name in "${recordings[@]}"; do
   # -n: exit after the expected count; -T: or after 20 s without a frame.
   bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 20000 "$iface" > "$T/$name.dump" 2> "$T/$name.err"
   dump_pid=$BG_PID
-  if ! wait_for 10 bound; then
+  if ! wait_for 30 bound; then  # a first exec over 9p in a loaded VM can take seconds
     tap_not_ok "$name: candump bound on $iface" "rcvlist_all has $(receivers) entries"
     bg_stop "$dump_pid" || true
     continue
@@ -61,7 +61,7 @@ if [ -x "$sim" ]; then
   before=$(receivers)
   bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 20000 "$iface" > "$T/sim.dump" 2> "$T/sim.err"
   dump_pid=$BG_PID
-  wait_for 10 bound || tap_not_ok "dexmon-sim: candump bound on $iface"
+  wait_for 30 bound || tap_not_ok "dexmon-sim: candump bound on $iface"
   t0=$(date +%s.%N)
   tap_check "dexmon-sim --iface $iface --speed 4 exits 0" \
     "${pin_tx[@]}" "$sim" "$scen" --duration 2 --iface "$iface" --speed 4 --quiet
