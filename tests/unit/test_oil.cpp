@@ -42,6 +42,8 @@ void test_oil_viscosity(void** state) {
   bool ex = !r.extrapolated;
   const double nu = oil_nu_cst(table(r.oil->name), r.p_mpa, &ex);
   ASSERT_NEAR_MSG(nu, r.want_cst, 1e-12 * r.want_cst, "%s at %g MPa", r.oil->name, r.p_mpa);
+  for (double knot : kP)
+    if (r.p_mpa == knot) ASSERT_NEAR_MSG(nu, r.want_cst, 0, "exactly the table at a knot");
   assert_int_equal(ex, r.extrapolated);
 }
 

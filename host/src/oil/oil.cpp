@@ -13,6 +13,7 @@ OilTable make_oil_table(const OilConfig& oil) {
   t.dry = true;
   for (int i = 0; i < t.n; ++i) {
     t.p_mpa[i] = oil.p_mpa[i];
+    t.nu_cst[i] = oil.nu_cst[i];
     if (oil.nu_cst[i] > 0) t.dry = false;
   }
   for (int i = 0; i < t.n; ++i) t.ln_nu[i] = t.dry ? 0.0 : std::log(oil.nu_cst[i]);
@@ -24,9 +25,10 @@ double oil_nu_cst(const OilTable& oil, double p_mpa, bool* extrapolated) noexcep
   if (extrapolated)  // a dry or one-point table is constant: nothing to extrapolate
     *extrapolated = !oil.dry && n > 1 && (p_mpa < oil.p_mpa[0] || p_mpa > oil.p_mpa[n - 1]);
   if (oil.dry || n == 0) return 0.0;
-  if (n == 1 || p_mpa <= oil.p_mpa[0]) return std::exp(oil.ln_nu[0]);
+  if (n == 1 || p_mpa <= oil.p_mpa[0]) return oil.nu_cst[0];
   int k = 0;  // segment [k, k+1]; the last one is extended above the table
   while (k < n - 2 && p_mpa > oil.p_mpa[k + 1]) ++k;
+  if (p_mpa == oil.p_mpa[k + 1]) return oil.nu_cst[k + 1];
   const double t = (p_mpa - oil.p_mpa[k]) / (oil.p_mpa[k + 1] - oil.p_mpa[k]);
   return std::exp(oil.ln_nu[k] + t * (oil.ln_nu[k + 1] - oil.ln_nu[k]));
 }
@@ -44,7 +46,7 @@ BarusFit barus_fit(const OilTable& oil) noexcept {
   BarusFit f;
   if (oil.dry || oil.n == 0) return f;
   if (oil.n == 1) {
-    f.nu0_cst = std::exp(oil.ln_nu[0]);
+    f.nu0_cst = oil.nu_cst[0];
     return f;
   }
   double sp = 0, sy = 0;

@@ -18,7 +18,8 @@ struct OilTable {
   double density_kg_m3 = 0;
   double beta_per_k = 0;
   std::array<double, kMaxOilKnots> p_mpa{};
-  std::array<double, kMaxOilKnots> ln_nu{};  // ln(nu_cst), unused when dry
+  std::array<double, kMaxOilKnots> nu_cst{};  // the table (returned exactly at a knot)
+  std::array<double, kMaxOilKnots> ln_nu{};   // ln(nu_cst), unused when dry
 };
 
 struct BarusFit {
