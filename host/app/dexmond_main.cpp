@@ -179,6 +179,9 @@ int main(int argc, char** argv)
         size_t n = src->next_batch(frames, 256, timeout_ms);
         core.set_source_stats(src->stats());
         for (size_t i = 0; i < n; ++i) core.on_frame(frames[i]);
+        // a replay ends at its last frame's time (not the wall clock), so the final STATUS
+        // is the same at any speed
+        if (args.exit_at_end && src->stats().at_end) break;
         core.advance(src->now_us());
         if (pub->poll_incoming() > 0) {
             dexmon::publish::Ack a;
@@ -202,10 +205,9 @@ int main(int argc, char** argv)
                 std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous configuration\n", e.what());
             }
         }
-        if (args.exit_at_end && src->stats().at_end) break;
     }
     core.set_source_stats(src->stats());
-    int64_t end = src->now_us();
+    int64_t end = args.exit_at_end && src->stats().at_end ? core.now_us() : src->now_us();
     core.advance(end);
     core.publish_status(end);
     const auto& st = src->stats();

@@ -203,7 +203,9 @@ void Core::on_frame(const can::Frame& f) noexcept
 {
     if (!started_) start(f.rx_us);
     advance(f.rx_us);
+    state::BusState before = bus_.bus_state();
     state::Event ev = bus_.on_frame(f);
+    if (bus_.bus_state() != before) bus_alarms(f.rx_us); // at the frame's time, not the next tick
     if (!ev.accepted) return;
     state::SampleSet set;
     bool closed = false;
@@ -377,8 +379,7 @@ void Core::alarm_tick(int64_t t) noexcept
     for (int j = 0; j < kJoints; ++j) update(i_stale_ + j, asm_.joint_stale(j, t) ? 1.0 : 0.0, t);
     update(i_stale_ + kJoints, asm_.pressure_stale(t) ? 1.0 : 0.0, t);
     for (int n = 0; n < state::kNumNodes; ++n) update(i_lost_ + n, bus_.node_lost(n, t) ? 1.0 : 0.0, t);
-    update(i_bus_off_, bus_.bus_state() == state::BusState::BUS_OFF ? 1.0 : 0.0, t);
-    update(i_passive_, bus_.bus_state() == state::BusState::ERROR_PASSIVE ? 1.0 : 0.0, t);
+    bus_alarms(t);
     // the interface state as of t (a tick may run late, after the source saw a change)
     bool up = t >= src_.interface_changed_us ? src_.interface_up : !src_.interface_up;
     update(i_iface_, up ? 0.0 : 1.0, t);
@@ -395,6 +396,12 @@ void Core::alarm_tick(int64_t t) noexcept
         asm_.snapshot(t, snap);
         process_set(snap, true);
     }
+}
+
+void Core::bus_alarms(int64_t t) noexcept
+{
+    update(i_bus_off_, bus_.bus_state() == state::BusState::BUS_OFF ? 1.0 : 0.0, t);
+    update(i_passive_, bus_.bus_state() == state::BusState::ERROR_PASSIVE ? 1.0 : 0.0, t);
 }
 
 void Core::update(int i, double v, int64_t t) noexcept

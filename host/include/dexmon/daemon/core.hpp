@@ -44,8 +44,9 @@ namespace dexmon::daemon {
 //       unfaulted (else update_invalid).
 //   SENSOR_STALE [1..6, 16], NODE_LOST [1..6, 16], CAN_BUS_OFF, CAN_ERROR_PASSIVE,
 //       CAN_INTERFACE_DOWN [-1]: 0/1, HIGH above 0.5, evaluated on the alarm tick (every
-//       10 ms of data time on a grid from the start). CAN_INTERFACE_DOWN is not in the YAML:
-//       enabled, critical, no delays.
+//       10 ms of data time on a grid from the start); CAN_BUS_OFF / CAN_ERROR_PASSIVE also at
+//       the rx time of each frame that changes the bus state (a short bus-off is not missed).
+//       CAN_INTERFACE_DOWN is not in the YAML: enabled, critical, no delays.
 //   E2E_ERRORS [-1]: dropped frames (WRONG_CRC + REPEATED + INVALID) + inferred lost frames
 //       over the last 1 s (the first second: since the start), 1/s, HIGH; on the alarm tick.
 // Every state change is published on ALARM (seq + 1) and logged on stderr; every
@@ -69,6 +70,7 @@ public:
     // Publish STATUS now (e.g. the final one at shutdown).
     void publish_status(int64_t now_us) noexcept;
     int64_t next_deadline_us() const noexcept;
+    int64_t now_us() const noexcept { return now_us_; } // the latest time seen (frames, advance)
 
     // Introspection (tests, logs).
     const dexmon_dexterity_t& last_dexterity() const noexcept { return dex_; }
@@ -101,6 +103,7 @@ private:
     void configure(const Config& cfg);
     void process_set(const state::SampleSet& s, bool snapshot = false) noexcept;
     void alarm_tick(int64_t t) noexcept;
+    void bus_alarms(int64_t t) noexcept;
     void emit_alarm(int i, int64_t t) noexcept;
     void fill_alarm(int i) noexcept;
     void update(int i, double v, int64_t t) noexcept;
