@@ -82,6 +82,12 @@ _lib_cleanup() {
 }
 trap _lib_cleanup EXIT
 
+# can_receivers IFACE: sockets with the match-all filter on IFACE (candump, can_rx_check...),
+# one line each in /proc/net/can/rcvlist_all. wait_can_receivers SECONDS IFACE N: until >= N.
+can_receivers() { awk -v d="$1" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
+_can_receivers_ge() { (($(can_receivers "$1") >= $2)); }
+wait_can_receivers() { wait_for "$1" _can_receivers_ge "$2" "$3"; }
+
 # require_iface IFACE: the test cannot run without it (prints not ok, exits 1).
 require_iface() {
   ip link show dev "$1" > /dev/null 2>&1 && return 0

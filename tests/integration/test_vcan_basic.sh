@@ -9,25 +9,26 @@ iface=${1:-vcan0}
 require_iface "$iface"
 require_file "$DXM_TOOLS/can_rx_check"
 
-# Receivers with the match-all filter on IFACE (/proc/net/can/rcvlist_all, one line each).
-receivers() { awk -v d="$iface" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
 now_s() { date +%s.%N; }
 
 # start_receivers N TAG: can_rx_check and candump -L, both bound before this returns.
 start_receivers() {
   local n=$1 tag=$2 before
-  before=$(receivers)
+  before=$(can_receivers "$iface")
   bg_start "$DXM_TOOLS/can_rx_check" -i "$iface" -n "$n" -t 20000 > "$T/$tag.rx" 2> "$T/$tag.rx.err"
   RX_PID=$BG_PID
   bg_start candump -L -n "$n" -T 20000 "$iface" > "$T/$tag.dump" 2> "$T/$tag.dump.err"
   DUMP_PID=$BG_PID
-  wait_for 10 test "$(receivers)" -ge $((before + 2)) ||
-    tap_not_ok "$tag: both receivers bound on $iface" "rcvlist_all has $(receivers) entries"
+  if wait_can_receivers 10 "$iface" $((before + 2)); then
+    tap_ok "$tag: can_rx_check and candump bound on $iface"
+  else
+    tap_not_ok "$tag: can_rx_check and candump bound on $iface" "rcvlist_all has $(can_receivers "$iface") entries"
+  fi
 }
 
 # check_frames TAG T0 T1 OFFSETS EXPECTED...: the reader's and candump's frames vs EXPECTED.
-# OFFSETS: "-", or each frame's log time after the first ("0 0.01 ..."), which canplayer
-# may be late for, never early (2 ms allowed for the first frame's own latency).
+# OFFSETS: "-", or each frame's log time after the first ("0 0.01 ..."): canplayer sends
+# frame i no earlier than its start (after T0) + offset i; it may be late, never early.
 check_frames() {
   local tag=$1 t0=$2 t1=$3 offsets=$4
   shift 4
@@ -47,10 +48,9 @@ check_frames() {
     awk 'NR > 1 && $1 <= p { print "frame " NR-1 ": " $1 " after " p; bad = 1 }
          { p = $1 } END { exit bad }' <(printf '%s\n' "${ts[@]}")
   if [ "$offsets" != - ]; then
-    tap_check "$tag: frames not earlier than the log's offsets ($offsets s)" \
-      awk -v o="$offsets" 'BEGIN { n = split(o, off, " ") }
-           NR == 1 { first = $1 }
-           NR > 1 && $1 - first < off[NR] - 0.002 { printf "frame %d at +%.6f s, log +%s s\n", NR-1, $1 - first, off[NR]; bad = 1 }
+    tap_check "$tag: no frame before replay start + its log offset ($offsets s)" \
+      awk -v o="$offsets" -v t0="$t0" 'BEGIN { n = split(o, off, " ") }
+           $1 < t0 + off[NR] { printf "frame %d at %s < %.6f\n", NR-1, $1, t0 + off[NR]; bad = 1 }
            END { exit bad || NR != n }' <(printf '%s\n' "${ts[@]}")
   fi
   tap_check "$tag: kernel timestamps within wall time [$t0, $t1]" \

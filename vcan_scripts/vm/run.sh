@@ -118,7 +118,11 @@ if [ ! -f "$share/rc" ]; then
     exit 124
   fi
   reason="no exit status from the guest (qemu exit $qrc)"
-  [ -f "$share/booted_s" ] || reason="vm did not boot (qemu exit $qrc): $(grep -v '^$' "$run/console.log" 2> /dev/null | tail -n 3 | tr '\n' ' ')"
+  if [ ! -f "$share/booted_s" ]; then  # the console's own words: init's error or the panic
+    why=$(grep -m2 -E 'dexmon-vm: .*(fail|not set)|Kernel panic' "$run/console.log" 2> /dev/null ||
+          grep -v '^$' "$run/console.log" 2> /dev/null | tail -n 3)
+    reason="vm did not boot (qemu exit $qrc): $(printf '%s' "$why" | sed 's/^\[ *[0-9.]*\] //' | tr '\n' ' ')"
+  fi
   fail "$reason"
 fi
 rc=$(cat "$share/rc")
