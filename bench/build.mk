@@ -15,7 +15,8 @@ BENCH_BIN  := $(OUT)/bin/dexmon_bench
 BENCH_OUT  := $(BUILD)/bench
 TASKSET    := $(if $(shell command -v taskset 2>/dev/null),taskset -c $(shell echo $$(( $$(nproc) - 1 ))))
 
-$(call obj,bench/pin_ref.cpp): CPPFLAGS += -isystem $(PIN_PREFIX)/include $(PIN_DEFS)
+# -DNDEBUG: Pinocchio as released (its debug asserts run model.check(data) on every call: 2x).
+$(call obj,bench/pin_ref.cpp): CPPFLAGS += -isystem $(PIN_PREFIX)/include $(PIN_DEFS) -DNDEBUG
 $(call obj,bench/dexmon_bench.cpp): CPPFLAGS += -DDEXMON_CONFIG_DEFAULT='"$(DEXMON_CONFIG_DEFAULT)"'
 $(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(DEXMON_MODEL_LIB)
 	@mkdir -p $(@D)
@@ -24,6 +25,11 @@ $(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(DEXMON_MODEL_LIB)
 TEST_DEPS += $(BENCH_BIN)
 
 .PHONY: bench
+# First instructions per call under callgrind (independent of the machine's load), then the
+# timed run, which reads them into its table.
 bench: $(BENCH_BIN)
-	@mkdir -p $(BENCH_OUT)
-	$(TASKSET) $(BENCH_BIN) --out $(BENCH_OUT)/bench.md --readme bench/README.md
+	@mkdir -p $(BENCH_OUT) && rm -f $(BENCH_OUT)/callgrind.out*
+	valgrind --tool=callgrind --callgrind-out-file=$(BENCH_OUT)/callgrind.out -q \
+	  $(BENCH_BIN) --instr-run --calls 2000
+	$(TASKSET) $(BENCH_BIN) --instr-from $(BENCH_OUT)/callgrind.out \
+	  --out $(BENCH_OUT)/bench.md --readme bench/README.md

@@ -2,8 +2,12 @@
 // evaluation, and Pinocchio's crba + jacobian + rnea on the same URDF in the same run (the ratio).
 //
 // Usage: dexmon_bench [--config YAML] [--batches N] [--calls N] [--out FILE.md] [--readme README.md]
+//                     [--instr-run | --instr-from CALLGRIND_OUT]
 // Batches of --calls calls each, interleaved across measurements; the per-call median over batches.
+// Under `valgrind --tool=callgrind --callgrind-out-file=F`, --instr-run dumps one profile per
+// measurement (F.1, F.2, ...); a native run given --instr-from F adds instructions per call.
 #include <sched.h>
+#include <valgrind/callgrind.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -36,8 +40,9 @@ constexpr int kPool = 64;     // distinct inputs cycled through by every measure
 constexpr int kStates = 8;    // prepared workspaces for the stage-alone timings
 
 struct Options {
-  std::string config = DEXMON_CONFIG_DEFAULT, out, readme;
-  int batches = 101, calls = 2000;
+  std::string config = DEXMON_CONFIG_DEFAULT, out, readme, instr_from;
+  int batches = 1001, calls = 200;
+  bool instr_run = false;
 };
 
 struct Measure {
@@ -45,6 +50,7 @@ struct Measure {
   std::function<double(int)> call;   // runs one call on input i, returns something to keep
   std::vector<double> ns;            // per-call time of each batch
   double allocs_per_call = 0;
+  double instr_per_call = -1;        // from callgrind (--instr-from), -1 if not measured
   bool ref = false, key = false;
 };
 
@@ -92,9 +98,32 @@ Options parse(int argc, char** argv) {
     else if (a == "--calls") o.calls = std::max(1, std::stoi(val()));
     else if (a == "--out") o.out = val();
     else if (a == "--readme") o.readme = val();
+    else if (a == "--instr-run") o.instr_run = true;
+    else if (a == "--instr-from") o.instr_from = val();
     else throw ConfigError("dexmon_bench: unknown option '" + a + "'");
   }
   return o;
+}
+
+// Callgrind dumps F.1, F.2, ...: "desc: Trigger: Client Request: m<k> <calls>" and "totals: N".
+void read_instr(const std::string& base, std::vector<Measure>& ms) {
+  for (int n = 1;; ++n) {
+    std::ifstream f(base + "." + std::to_string(n));
+    if (!f) {
+      if (n == 1) throw ConfigError(base + ".1: no callgrind dump (run with --instr-run under callgrind)");
+      return;
+    }
+    long k = -1, calls = 0;
+    double total = -1;
+    const std::string trig = "desc: Trigger: Client Request: m";
+    for (std::string line; std::getline(f, line);) {
+      if (line.rfind(trig, 0) == 0) std::sscanf(line.c_str() + trig.size(), "%ld %ld", &k, &calls);
+      if (line.rfind("totals:", 0) == 0 || (total < 0 && line.rfind("summary:", 0) == 0))
+        total = std::strtod(line.c_str() + line.find(':') + 1, nullptr);
+    }
+    if (k >= 0 && k < static_cast<long>(ms.size()) && calls > 0 && total >= 0)
+      ms[static_cast<size_t>(k)].instr_per_call = total / static_cast<double>(calls);
+  }
 }
 
 // Replace the text between the bench markers of README.md with the table.
@@ -208,6 +237,21 @@ int main(int argc, char** argv) {
     add("Pinocchio `rnea`", [&](int i) { const EvalInput& x = P(i); pin.rnea(x.q_rad, x.qd_rad_s, x.qdd_rad_s2); return pin.checksum(); });
     add("**Pinocchio crba + jacobian + rnea** (the ratio's denominator)", [&](int i) { const EvalInput& x = P(i); pin.three(x.q_rad, x.qd_rad_s, x.qdd_rad_s2); return pin.checksum(); }, true, true);
 
+    if (opt.instr_run) {   // under callgrind: one dump per measurement, nothing else
+      if (!RUNNING_ON_VALGRIND) throw ConfigError("dexmon_bench: --instr-run wants valgrind --tool=callgrind");
+      for (size_t k = 0; k < ms.size(); ++k) {
+        double s = 0;
+        for (int i = 0; i < 200; ++i) s += ms[k].call(i);
+        CALLGRIND_ZERO_STATS;
+        for (int i = 0; i < opt.calls; ++i) s += ms[k].call(i);
+        const std::string tag = "m" + std::to_string(k) + " " + std::to_string(opt.calls);
+        CALLGRIND_DUMP_STATS_AT(tag.c_str());
+        g_sink = s;
+      }
+      return 0;
+    }
+    if (!opt.instr_from.empty()) read_instr(opt.instr_from, ms);
+
     // Warm-up, then allocations per call (after warm-up: steady state), then interleaved batches.
     for (Measure& m : ms) {
       double s = 0;
@@ -237,20 +281,34 @@ int main(int argc, char** argv) {
     t << "dexmon bench: " << cpu_name() << ", " << affinity() << ", load average " << loadavg() << " at start; "
       << opt.batches << " interleaved batches x " << opt.calls << " calls, " << kPool
       << " inputs (random q within the limits, q̇, q̈, p in 0-110 MPa); g++ " << __VERSION__ << "\n\n";
-    t << "| measurement | median ns/call | p10-p90 ns | x Pinocchio's three calls | heap allocations/call |\n"
-      << "|---|---:|---:|---:|---:|\n";
+    const bool instr = ref.instr_per_call > 0;
+    t << "| measurement | median ns/call | p10-p90 ns | x Pinocchio's three calls | heap allocations/call |"
+      << (instr ? " instructions/call (callgrind) | x Pinocchio (instructions) |" : "") << "\n"
+      << "|---|---:|---:|---:|---:|" << (instr ? "---:|---:|" : "") << "\n";
     for (size_t k = 0; k < ms.size(); ++k) {
       const Measure& m = ms[k];
       const double med = median_of(m.ns);
-      std::snprintf(line, sizeof line, "| %s | %s%.0f%s | %.0f-%.0f | %s%.2f%s | %s |\n", m.name.c_str(),
+      std::snprintf(line, sizeof line, "| %s | %s%.0f%s | %.0f-%.0f | %s%.2f%s | %s |", m.name.c_str(),
                     m.key ? "**" : "", med, m.key ? "**" : "", median_of(m.ns, 0.1), median_of(m.ns, 0.9),
                     m.key ? "**" : "", med / ref_ns, m.key ? "**" : "",
                     hook ? std::to_string(static_cast<long>(m.allocs_per_call + 0.5)).c_str() : "n/a (sanitizer)");
       t << line;
+      if (instr) {
+        std::snprintf(line, sizeof line, " %.0f | %.2f |", m.instr_per_call, m.instr_per_call / ref.instr_per_call);
+        t << line;
+      }
+      t << "\n";
       if (k == last_stage) {
-        std::snprintf(line, sizeof line, "| &nbsp;&nbsp;sum of the stage medians | %.0f | | %.2f | |\n", stage_sum,
+        double isum = 0;
+        for (size_t j = first_stage; j <= last_stage; ++j) isum += ms[j].instr_per_call;
+        std::snprintf(line, sizeof line, "| &nbsp;&nbsp;sum of the stage medians | %.0f | | %.2f | |", stage_sum,
                       stage_sum / ref_ns);
         t << line;
+        if (instr) {
+          std::snprintf(line, sizeof line, " %.0f | %.2f |", isum, isum / ref.instr_per_call);
+          t << line;
+        }
+        t << "\n";
       }
     }
     const double full = median_of(ms[0].ns);
@@ -261,6 +319,13 @@ int main(int argc, char** argv) {
                   full < 2000 ? "yes" : "no", full, full <= ref_ns ? "yes" : "no", full / ref_ns, kPool, err_m, err_j,
                   err_t);
     t << line;
+    if (instr) {
+      std::snprintf(line, sizeof line,
+                    "By instructions (callgrind, load-independent): full evaluation %.0f, Pinocchio's three calls %.0f "
+                    "(%.2fx).\n",
+                    ms[0].instr_per_call, ref.instr_per_call, ms[0].instr_per_call / ref.instr_per_call);
+      t << line;
+    }
     const std::string table = t.str();
     std::fputs(table.c_str(), stdout);
     if (!opt.out.empty()) {
