@@ -124,7 +124,7 @@ def plot_fig5(ells, outdir):
     cols = 3
     rows = (n + 1 + cols - 1) // cols      # one panel extra for the projection overlay
     fig = plt.figure(figsize=(4.2 * cols, 4.0 * rows), dpi=110)
-    lim = max(max(e["dis_m"]) for e in ells) * 1.05
+    lim = np.ceil(max(max(e["dis_m"]) for e in ells) * 1.05 / 0.2) * 0.2   # round ticks
     for k, e in enumerate(ells):
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
         x, y, z = ellipsoid_mesh(e["dis_m"], e["axis_dirs"])
@@ -159,7 +159,7 @@ def plot_fig5(ells, outdir):
         pts = V @ np.diag(np.sqrt(np.maximum(w, 0))) @ np.vstack([np.cos(t), np.sin(t)])
         ax.plot(pts[0], pts[1], lw=1.6, label=f"({chr(97 + k)}) {e['label']}")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlim(-lim, 2.2 * lim)   # room on the right for the legend
+    ax.set_xlim(-lim, 2.8 * lim)   # room on the right for the legend
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
     ax.grid(True, alpha=0.3)
