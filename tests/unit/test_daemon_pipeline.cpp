@@ -17,6 +17,14 @@ extern "C" {
 #include <cmocka.h>
 }
 
+// Counting mallocs by interposition needs glibc's allocator; ASan brings its own, so under
+// SAN=1 the count is reported as unavailable (the default build asserts it).
+#if defined(__SANITIZE_ADDRESS__)
+#define DEXMON_COUNT_MALLOC 0
+static bool g_count = false;
+static long g_mallocs = 0;
+#else
+#define DEXMON_COUNT_MALLOC 1
 extern "C" void* __libc_malloc(size_t);
 extern "C" void* __libc_calloc(size_t, size_t);
 extern "C" void* __libc_realloc(void*, size_t);
@@ -41,6 +49,7 @@ extern "C" void* realloc(void* p, size_t n)
     return __libc_realloc(p, n);
 }
 extern "C" void free(void* p) { __libc_free(p); }
+#endif
 
 using namespace dexmon;
 using can::Frame;
@@ -398,7 +407,10 @@ void test_daemon_pipeline_status_and_no_heap(void** state)
     for (const auto& p : periods)
         for (const Frame& f : p) fx.core->on_frame(f);
     g_count = false;
-    assert_int_equal(g_mallocs, 0);
+    if (DEXMON_COUNT_MALLOC)
+        assert_int_equal(g_mallocs, 0);
+    else
+        print_message("heap allocations not counted under ASan (see the default build)\n");
     assert_true(fx.core->evaluations() == 1600);
 }
 
