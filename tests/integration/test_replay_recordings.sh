@@ -9,9 +9,15 @@ set -euo pipefail
 source "$(dirname "$0")/lib.sh"
 iface=${1:-vcan0}
 require_iface "$iface"
-recordings=(tank_hydraulic_22 tank_hydraulic_10 tank_synthetic faults)
-# About 17 s for 486k frames in an idle 2-CPU TCG VM (several times that on a loaded host),
-# so the time is reported, not checked.
+recordings=(faults tank_hydraulic_22 tank_hydraulic_10 tank_synthetic)
+# About 17 s for 486k frames in an idle 2-CPU TCG VM, several times that on a loaded host, so
+# the time is reported, not checked; but a recording that would not finish inside the
+# runner's per-script timeout (DEXMON_ITEST_TIMEOUT, 300 s) at the rate measured so far is
+# reported as not ok with the numbers, instead of the whole script being killed.
+budget_s=${DEXMON_ITEST_TIMEOUT:-300}
+reserve_s=30                     # for the dexmon-sim --iface check at the end
+start_s=$(date +%s.%N)
+rate_fps=0                       # frames per second measured on the previous recordings
 pin_tx=() pin_rx=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
 
@@ -28,10 +34,17 @@ for name in "${recordings[@]}"; do
   log=$T/$name.log
   zcat "$gz" > "$log"
   want=$(grep -c '^(' "$log")
+  left=$(awk -v a="$start_s" -v b="$(date +%s.%N)" -v B="$budget_s" -v r="$reserve_s" 'BEGIN { printf "%d", B - r - (b - a) }')
+  if awk -v f="$want" -v r="$rate_fps" -v l="$left" 'BEGIN { exit !(r > 0 && f / r > l) }'; then
+    tap_not_ok "$name: replayed" "not attempted: $want frames at the $rate_fps frames/s measured here need more than the $left s left of the $budget_s s per-script budget (a loaded host; DEXMON_ITEST_TIMEOUT raises it)"
+    rm -f "$log"
+    continue
+  fi
   before=$(receivers)
   # -r: 64 MiB receive buffer so candump never drops while canplayer runs flat out;
-  # -n: exit after the expected count; -T: or after 20 s without a frame.
-  bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 20000 "$iface" > "$T/$name.dump" 2> "$T/$name.err"
+  # -n: exit after the expected count; -T: or after 120 s without a frame (replay.sh first
+  # reads the whole log for its interface names, which takes a while in a loaded VM).
+  bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 120000 "$iface" > "$T/$name.dump" 2> "$T/$name.err"
   dump_pid=$BG_PID
   if ! wait_for 30 bound; then  # a first exec over 9p in a loaded VM can take seconds
     tap_not_ok "$name: candump bound on $iface" "rcvlist_all has $(receivers) entries"
@@ -40,9 +53,10 @@ for name in "${recordings[@]}"; do
   fi
   t0=$(date +%s.%N)
   tap_check "$name: replay.sh -t exits 0" "${pin_tx[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" "$log" "$iface" -t
-  wait_for_exit 30 "$dump_pid" || true
+  wait_for_exit 120 "$dump_pid" || true   # candump drains its buffer after canplayer ends
   t1=$(date +%s.%N)
   bg_stop "$dump_pid" || true
+  rate_fps=$(awk -v f="$want" -v a="$t0" -v b="$t1" 'BEGIN { printf "%d", f / (b - a) }')
   got=$(wc -l < "$T/$name.dump")
   tap_is "$name: candump received $want frames" "$got" "$want"
   tap_check "$name: the same id#data in the same order" \
@@ -59,7 +73,7 @@ if [ -x "$sim" ]; then
   "$sim" "$scen" --duration 2 --log "$T/sim.log" --quiet
   want=$(wc -l < "$T/sim.log")
   before=$(receivers)
-  bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 20000 "$iface" > "$T/sim.dump" 2> "$T/sim.err"
+  bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 60000 "$iface" > "$T/sim.dump" 2> "$T/sim.err"
   dump_pid=$BG_PID
   wait_for 30 bound || tap_not_ok "dexmon-sim: candump bound on $iface"
   t0=$(date +%s.%N)
