@@ -1,0 +1,46 @@
+# Proof under stress (issue 6 items 3-5): `make soak` (1-hour simulated tank run replayed as
+# fast as possible: heap allocations per frame, RSS, counter and alarm drift), `make saturate`
+# (dexmon-sim drives vcan0 in the VM at 2 kHz SYNC while candump listens), and the replay /
+# latency rows of `make bench`. Figures go to build/stress/ and bench/README.md (stress/README.md).
+STRESS_OUT   := $(BUILD)/stress
+PROBE_LIB    := $(OUT)/lib/libdxm_probe.so
+LINE_STAMP   := $(OUT)/bin/dxm_line_stamp
+PROBE_LCM_C  := $(LCM_GEN)/c/dexmon_monitor_status_t.c $(LCM_GEN)/c/dexmon_alarm_t.c
+PROBE_OBJS   := $(OUT)/obj/stress/pic/dxm_probe.c.o \
+                $(patsubst $(LCM_GEN)/c/%.c,$(OUT)/obj/stress/pic/%.c.o,$(PROBE_LCM_C))
+INCLUDE_DIRS += stress
+# Not with SAN=1: an LD_PRELOAD malloc interposer and ASan's own allocator exclude each other.
+ifneq ($(SAN),1)
+ALL_BINS     += $(PROBE_LIB) $(LINE_STAMP)
+TEST_DEPS    += $(PROBE_LIB) $(LINE_STAMP)
+endif
+
+# The probe is a shared object (LD_PRELOAD): its own -fPIC objects, the LCM types included.
+$(OUT)/obj/stress/pic/dxm_probe.c.o: stress/dxm_probe.c | $(DEPS_STAMP) $(BUILD)/lcm/.stamp
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -fPIC -c $< -o $@
+$(OUT)/obj/stress/pic/%.c.o: $(LCM_GEN)/c/%.c | $(DEPS_STAMP) $(BUILD)/lcm/.stamp
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-unused-parameter -fPIC -c $< -o $@
+$(PROBE_LIB): $(PROBE_OBJS)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -shared -o $@ $^ -llcm -ldl
+
+$(LINE_STAMP): $(call obj,stress/dxm_line_stamp.c)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ -lm
+
+# --- make soak -------------------------------------------------------------------------------
+# The 1-hour log is made once (about 16 s of CPU, 0.6 GB) and remade when the scenario or the
+# simulator changes.
+SOAK_SCENARIO := stress/soak.scenario
+SOAK_LOG      := $(STRESS_OUT)/soak.log
+$(SOAK_LOG): $(SOAK_SCENARIO) $(SIM_BIN)
+	@mkdir -p $(@D)
+	$(SIM_BIN) $(SOAK_SCENARIO) --log $@.tmp --expected $(STRESS_OUT)/soak.expected --quiet
+	mv $@.tmp $@
+.PHONY: soak
+soak: $(SOAK_LOG) $(DEXMOND) $(DEXMON_CLI) $(PROBE_LIB)
+	$(PYTHON) stress/soak.py --dexmond $(DEXMOND) --dexmon $(DEXMON_CLI) --probe $(PROBE_LIB) \
+	  --log $(SOAK_LOG) --expected $(STRESS_OUT)/soak.expected --scenario $(SOAK_SCENARIO) \
+	  --lcm-url '$(LCM_URL)' --out-dir $(STRESS_OUT)
