@@ -33,7 +33,7 @@ for name in "${recordings[@]}"; do
   fi
   log=$T/$name.log
   zcat "$gz" > "$log"
-  want=$(grep -c '^(' "$log")
+  want=$(wc -l < "$log")   # every line of a recording is a frame (test_recordings.py checks)
   left=$(awk -v a="$start_s" -v b="$(date +%s.%N)" -v B="$budget_s" -v r="$reserve_s" 'BEGIN { printf "%d", B - r - (b - a) }')
   if awk -v f="$want" -v r="$rate_fps" -v l="$left" 'BEGIN { exit !(r > 0 && f / r > l) }'; then
     tap_not_ok "$name: replayed" "not attempted: $want frames at the $rate_fps frames/s measured here need more than the $left s left of the $budget_s s per-script budget (a loaded host; DEXMON_ITEST_TIMEOUT raises it)"
@@ -60,7 +60,7 @@ for name in "${recordings[@]}"; do
   got=$(wc -l < "$T/$name.dump")
   tap_is "$name: candump received $want frames" "$got" "$want"
   tap_check "$name: the same id#data in the same order" \
-    cmp <(awk '/^\(/ { print $3 }' "$log") <(awk '{ print $3 }' "$T/$name.dump")
+    cmp <(cut -d' ' -f3 "$log") <(cut -d' ' -f3 "$T/$name.dump")
   awk -v n="$name" -v f="$want" -v a="$t0" -v b="$t1" 'BEGIN { printf "# %s: %d frames replayed in %.1f s\n", n, f, b - a }'
   rm -f "$log" "$T/$name.dump"
 done
