@@ -1,0 +1,40 @@
+# make demo (demo/README.md) and what the dexmond integration tests need
+# (tests/integration/test_dexmond_*.sh): the acknowledging operator stand-in and the
+# excerpts of the bundled recordings that fit the VM's time budget.
+DEMO_OUT        := $(BUILD)/demo
+DXM_ACK_AGENT   := $(OUT)/tests/tools/dxm_ack_agent
+ITEST_EXCERPTS  := $(OUT)/tests/excerpts
+
+$(DXM_ACK_AGENT): $(call obj,tests/integration/tools/dxm_ack_agent.c) $(LCM_C_LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ -llcm
+
+# Windows (seconds of the recording) kept in each excerpt; dxm_excerpt.py joins them so that
+# every E2E and SYNC counter stays continuous (ends move to the next start +- k x 2.4 s).
+# Tanks: each plateau's rest (7.5, 40, 70, 102 s), the 45 MPa fast test and the ramps where
+# DEXTERITY_LOW changes for 22# oil, a 110 MPa dash for the others, and (22#) a jump back to
+# the 1 m plateau so that both alarm levels clear. Faults: every injected event, whole.
+EXCERPT_WINDOWS_tank_hydraulic_22 := 7.5:10 40:42.5 45.5:48.5 60:62.5 70:72.5 92:94.5 102:104.5 7.5:10
+EXCERPT_WINDOWS_tank_hydraulic_10 := 7.5:10 40:42.5 70:72.5 102:104.5 105:107.5
+EXCERPT_WINDOWS_tank_synthetic    := 7.5:10 40:42.5 70:72.5 102:104.5 105:107.5
+EXCERPT_WINDOWS_faults            := 4:16 19.5:25 27.5:29 31.5:32.5 35.5:42.5 44.5:49
+ITEST_EXCERPT_NAMES := tank_hydraulic_22 tank_hydraulic_10 tank_synthetic faults
+ITEST_EXCERPT_LOGS  := $(patsubst %,$(ITEST_EXCERPTS)/%.log,$(ITEST_EXCERPT_NAMES))
+
+$(ITEST_EXCERPTS)/%.log: tests/data/%.log.gz tests/integration/tools/dxm_excerpt.py demo/build.mk | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(PYTHON) tests/integration/tools/dxm_excerpt.py $< $@ $(@:.log=.json) $(EXCERPT_WINDOWS_$*)
+
+TEST_DEPS += $(DXM_ACK_AGENT) $(ITEST_EXCERPT_LOGS)
+
+# make demo: the bundled 22# tank recording through vcan0 (in the CAN micro-VM when this
+# kernel has none), dexmond, LCM; live view, then the plateau table and plots in build/demo.
+# DEMO_SPEED=1 replays in real time (126 s); the default x4 takes about half a minute.
+DEMO_SPEED ?= 4
+.PHONY: demo
+# (Literal paths: host/daemon and vcan_scripts fragments are read after this one.)
+DEMO_DEPS := $(OUT)/bin/dexmond $(OUT)/bin/dexmon $(DXM_ACK_AGENT) $(LCM_STAMP) \
+             $(BUILD)/vm/kernel/.stamp $(BUILD)/vm/initramfs.cpio.gz
+demo: $(DEMO_DEPS) | $(DEPS_STAMP)
+	OUT=$(OUT) BUILD=$(BUILD) DEMO_SPEED=$(DEMO_SPEED) DEMO_OUT=$(DEMO_OUT) \
+	  LCM_DEFAULT_URL='$(LCM_URL)' demo/demo.sh

@@ -1,0 +1,585 @@
+#!/usr/bin/env python3
+"""Assertions of the dexmond integration tests (tests/integration/test_dexmond_*.sh) on what
+lcm-logger recorded from a live dexmond: prints TAP lines ("ok - ..." / "not ok - ...").
+
+  dexmond_check.py CHECK [ARGS] [:: CHECK [ARGS] ...]   with CHECK one of
+  tank   --name N --log LCMLOG --config YAML --dexmon BIN [--acks FILE]
+  faults --log LCMLOG --excerpt JSON --expected faults.expected --candump FILE --config YAML
+  link   --log LCMLOG --events FILE --config YAML
+  status --log LCMLOG --malformed N --frames N [--name TEXT]
+
+Independent sources: `dexmon eval` (the model CLI, a separate process) for I_mean; a Python
+re-implementation of the ISA-18.2 machine of host/include/dexmon/alarm/alarm.hpp, driven by
+the published I_mean series and the YAML settings, for the alarm times; faults.expected (what
+the simulator injected) and candump's kernel timestamps for the fault counts and timeouts.
+Only the standard library, lcm and the generated dexmon types: it runs inside the TCG VM.
+"""
+import argparse
+import json
+import math
+import re
+import subprocess
+import sys
+
+import lcm
+from dexmon import alarm_ack_t, alarm_t, dexterity_t, joint_state_t, monitor_status_t
+
+FAILED = 0
+NAME = ""
+CODE_DEXTERITY_LOW = alarm_t.CODE_DEXTERITY_LOW
+NORMAL, UNACKED, ACKED, RTN_UNACKED = (alarm_t.STATE_NORMAL, alarm_t.STATE_UNACKED,
+                                       alarm_t.STATE_ACKED, alarm_t.STATE_RTN_UNACKED)
+STATE_NAME = {NORMAL: "NORMAL", UNACKED: "UNACKED", ACKED: "ACKED", RTN_UNACKED: "RTN_UNACKED"}
+
+
+def tap(ok, name, why=""):
+    global FAILED
+    print(("ok - " if ok else "not ok - ") + (f"{NAME}: " if NAME else "") + name, flush=True)
+    if not ok:
+        FAILED += 1
+        for line in str(why).splitlines()[:12]:
+            print("#   " + line)
+    return ok
+
+
+def note(text):
+    print("# " + (f"{NAME}: " if NAME else "") + text, flush=True)
+
+
+# ---- inputs -------------------------------------------------------------------------------
+
+TYPES = {"JOINT_STATE": joint_state_t, "DEXTERITY": dexterity_t, "STATUS": monitor_status_t,
+         "ALARM": alarm_t, "ALARM_ACK": alarm_ack_t}
+
+
+def read_log(path, prefix="DEXMON_"):
+    """{suffix: [(logger receive time us, decoded message)]} for the dexmon channels."""
+    out = {k: [] for k in TYPES}
+    for e in lcm.EventLog(path, "r"):
+        if e.channel.startswith(prefix):
+            k = e.channel[len(prefix):]
+            if k in TYPES:
+                out[k].append((e.timestamp, TYPES[k].decode(e.data)))
+    return out
+
+
+def yaml_scalars(path):
+    """The shipped YAML's nested scalar fields as {"alarms.DEXTERITY_LOW.warning_m": "0.30"}
+    (block mappings only: all this checker reads; the daemon's own loader is strict)."""
+    out, stack = {}, []
+    for raw in open(path):
+        line = raw.split("#", 1)[0].rstrip()
+        if not line.strip() or line.lstrip().startswith("-"):
+            continue
+        indent = len(line) - len(line.lstrip())
+        m = re.match(r"\s*([A-Za-z0-9_]+):\s*(.*)$", line)
+        if not m:
+            continue
+        while stack and stack[-1][0] >= indent:
+            stack.pop()
+        key = ".".join([k for _, k in stack] + [m.group(1)])
+        if m.group(2):
+            out[key] = m.group(2).strip()
+        else:
+            stack.append((indent, m.group(1)))
+    return out
+
+
+def final_status(log):
+    return log["STATUS"][-1][1] if log["STATUS"] else None
+
+
+# ---- the ISA-18.2 alarm machine (alarm.hpp semantics, written again from its comment) -----
+
+class Machine:
+    def __init__(self, low, threshold, deadband, on_delay_us, off_delay_us):
+        self.low, self.th, self.db = low, threshold, deadband
+        self.on_us, self.off_us = on_delay_us, off_delay_us
+        self.state, self.active, self.pending, self.since, self.last = NORMAL, False, False, 0, 0
+
+    def _time(self, t):
+        t = max(t, self.last)
+        self.last = t
+        return t
+
+    def update(self, v, t):
+        t = self._time(t)
+        if self.active:
+            want = v > self.th + self.db if self.low else v < self.th - self.db
+        else:
+            want = v < self.th if self.low else v > self.th
+        if not want:
+            self.pending = False
+            return None
+        if not self.pending:
+            self.pending, self.since = True, t
+        if t - self.since < (self.off_us if self.active else self.on_us):
+            return None
+        self.pending = False
+        self.active = not self.active
+        if self.active:
+            self.state = UNACKED
+        else:
+            self.state = NORMAL if self.state == ACKED else RTN_UNACKED
+        return self.state
+
+    def invalid(self, t):
+        self._time(t)
+        self.pending = False
+        return None
+
+    def ack(self, t):
+        if self.state == UNACKED:
+            self.state = ACKED
+            return ACKED
+        if self.state == RTN_UNACKED:
+            self.state = NORMAL
+            return NORMAL
+        return None
+
+
+def alarm_events(log, code):
+    """Published state changes of `code` (the repeats with STATUS share the seq): sorted
+    [(utime, instance, state, active, value)]."""
+    seen, out = set(), []
+    for _, a in log["ALARM"]:
+        if a.code == code and a.seq not in seen:
+            seen.add(a.seq)
+            out.append((a.utime, a.instance, a.state, a.active, a.value))
+    return sorted(out)
+
+
+def expected_dexterity_alarms(dex, acks, cfg):
+    """Simulate DEXTERITY_LOW [1] warning and [2] critical over the published series:
+    valid sets update with I_mean at the set's utime, invalid ones restart the delays;
+    acks (logger time of each ALARM_ACK, code/instance) apply between the sets."""
+    a = "alarms.DEXTERITY_LOW."
+    db = float(cfg[a + "deadband_m"])
+    on, off = round(float(cfg[a + "on_delay_s"]) * 1e6), round(float(cfg[a + "off_delay_s"]) * 1e6)
+    m = {1: Machine(True, float(cfg[a + "warning_m"]), db, on, off),
+         2: Machine(True, float(cfg[a + "critical_m"]), db, on, off)}
+    if cfg.get(a + "enabled", "true") != "true":
+        return []
+    ev, k = [], 0
+    acks = sorted(acks)
+    for d in dex:
+        while k < len(acks) and acks[k][0] < d.utime:
+            t, code, inst = acks[k]
+            for i in (1, 2):
+                if code in (-1, CODE_DEXTERITY_LOW) and inst in (-1, i):
+                    s = m[i].ack(t)
+                    if s is not None:
+                        ev.append((t, i, s, m[i].active, "ack"))
+            k += 1
+        for i in (1, 2):
+            s = m[i].update(d.i_mean_m, d.utime) if d.valid else m[i].invalid(d.utime)
+            if s is not None:
+                ev.append((d.utime, i, s, m[i].active, "threshold"))
+    return ev
+
+
+def compare_alarms(pub, exp, period_us, ack_tol_us):
+    """Pair published and expected changes in order per instance; [(why)] of mismatches."""
+    bad = []
+    for inst in (1, 2):
+        p = [e for e in pub if e[1] == inst]
+        x = [e for e in exp if e[1] == inst]
+        if len(p) != len(x):
+            bad.append(f"instance {inst}: {len(p)} published changes, {len(x)} expected: "
+                       f"published {[(e[0], STATE_NAME[e[2]]) for e in p]}, expected "
+                       f"{[(e[0], STATE_NAME[e[2]], e[4]) for e in x]}")
+            continue
+        for (tp, _, sp, ap, _), (tx, _, sx, ax, why) in zip(p, x):
+            tol = period_us if why == "threshold" else ack_tol_us
+            lo = tx - period_us if why == "threshold" else tx - 20000
+            if sp != sx or ap != ax or not (lo <= tp <= tx + tol):
+                bad.append(f"instance {inst}: published {STATE_NAME[sp]} at {tp}, expected "
+                           f"{STATE_NAME[sx]} ({why}) at {tx} (+{tol} us)")
+    return bad
+
+
+# ---- dexmon eval --------------------------------------------------------------------------
+
+def eval_cmd(dexmon, config, js, d):
+    deg = ",".join("%.17g" % math.degrees(x) for x in js.q_rad)
+    qd = ",".join("%.17g" % x for x in js.qd_rad_s)
+    qdd = ",".join("%.17g" % x for x in js.qdd_rad_s2)
+    return [dexmon, "eval", "--config", config, "--q", deg, "--qd", qd, "--qdd", qdd,
+            "--pressure-mpa", "%.17g" % d.pressure_mpa, "--oil", d.oil, "--json"]
+
+
+def run_evals(cmds):
+    """Run the dexmon eval commands two at a time (the VM has two CPUs)."""
+    out, procs = [None] * len(cmds), []
+    for i, c in enumerate(cmds):
+        procs.append((i, subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+        if len(procs) == 2 or i == len(cmds) - 1:
+            for j, p in procs:
+                so, se = p.communicate()
+                out[j] = (p.returncode, so, se)
+            procs = []
+    return out
+
+
+def rel(a, b):
+    return abs(a - b) / max(abs(b), 1e-300)
+
+
+# ---- tank: plateaus and DEXTERITY_LOW ----------------------------------------------------
+
+PLATEAUS_MPA = (0.01, 45.0, 70.0, 110.0)
+
+
+def check_tank(args):
+    cfg = yaml_scalars(args.config)
+    log = read_log(args.log)
+    js, dex, st = log["JOINT_STATE"], log["DEXTERITY"], final_status(log)
+    if not tap(st is not None and len(dex) > 0, "dexmond published DEXTERITY and STATUS",
+               f"{len(dex)} DEXTERITY, {len(log['STATUS'])} STATUS"):
+        return
+    period_us = round(float(cfg["bus.sync_period_s"]) * 1e6)
+    # Every sample set reached the log: JOINT_STATE per set, DEXTERITY per set (decimation 1)
+    # plus the invalid snapshots published while no set forms.
+    tap(len(js) == st.sample_sets, "every sample set's JOINT_STATE is in the log",
+        f"{len(js)} JOINT_STATE logged, STATUS says {st.sample_sets} sets")
+    by_t = {m.utime: m for _, m in js}
+    sets = [m for _, m in dex if m.utime in by_t]
+    tap(len(sets) == len(js) and len(dex) - len(sets) == st.evaluations - st.sample_sets,
+        "one DEXTERITY per sample set (same utime), the rest are the snapshots",
+        f"{len(dex)} DEXTERITY, {len(sets)} matching a set, {st.evaluations} evaluations")
+    valid = [d for d in sets if d.valid]
+    tap(st.frames_total == args.frames, f"dexmond read all {args.frames} replayed frames",
+        f"frames_total {st.frames_total}, kernel drops {st.kernel_drops}")
+    tap(len(valid) >= 0.5 * len(sets), f"at least half of the sets valid ({len(valid)} of {len(sets)}, "
+        f"{st.sample_sets_partial} partial: the rest come late from a busy VM)")
+    note(f"{st.frames_total} frames, {st.sample_sets} sets ({st.sample_sets_partial} partial), "
+         f"{len(valid)} valid, kernel drops {st.kernel_drops}")
+
+    # At every plateau: a resting valid state, and (once) the fastest-moving valid state.
+    picks = []
+    for p in PLATEAUS_MPA:
+        rest = [d for d in valid if abs(d.pressure_mpa - p) < 0.2 + 0.002 * p
+                and max(abs(x) for x in by_t[d.utime].qd_rad_s) < 0.01]
+        if not tap(len(rest) >= 100, f"{p:g} MPa plateau: resting valid sets published ({len(rest)})"):
+            continue
+        i_live = sorted(d.i_mean_m for d in rest)
+        note(f"{p:g} MPa plateau: live I_mean median {i_live[len(i_live) // 2]:.4f} m "
+             f"(min {i_live[0]:.4f}, max {i_live[-1]:.4f}) over {len(rest)} sets")
+        picks.append((f"{p:g} MPa plateau at rest", rest[len(rest) // 2]))
+    moving = max(valid, key=lambda d: max(abs(x) for x in by_t[d.utime].qd_rad_s))
+    picks.append((f"fastest valid set ({moving.pressure_mpa:.3g} MPa, max |qd| "
+                  f"{max(abs(x) for x in by_t[moving.utime].qd_rad_s):.3f} rad/s)", moving))
+    results = run_evals([eval_cmd(args.dexmon, args.config, by_t[d.utime], d) for _, d in picks])
+    for (what, d), (rc, so, se) in zip(picks, results):
+        if not tap(rc == 0, f"dexmon eval runs for the {what}", se):
+            continue
+        e = json.loads(so)
+        diffs = [("i_mean_m", d.i_mean_m, e["i_mean_m"])]
+        diffs += [(f"dis_m[{i}]", d.dis_m[i], e["dis_m"][i]) for i in range(3)]
+        diffs += [(f"axis_accel_m_s2[{i}]", d.axis_accel_m_s2[i], e["axes_m_s2"][i]) for i in range(3)]
+        diffs += [(f"tau_mod_nm[{j}]", d.tau_mod_nm[j], e["tau_mod_nm"][j]) for j in range(6)]
+        diffs += [("viscosity_cst", d.viscosity_cst, e["nu_cst"])]
+        worst = max(diffs, key=lambda x: rel(x[1], x[2]))
+        tap(rel(worst[1], worst[2]) <= 1e-6,
+            f"{what}: I_mean {d.i_mean_m:.6f} m = dexmon eval {e['i_mean_m']:.6f} m (1e-6 relative, "
+            f"and Dis, axes, tau_mod, nu; worst {worst[0]} {rel(worst[1], worst[2]):.1e})",
+            f"live {worst[1]!r}, eval {worst[2]!r}")
+
+    # DEXTERITY_LOW: the published changes against the machine driven by the published series.
+    acks = [(t, a.code, a.instance) for t, a in log["ALARM_ACK"]]
+    exp = expected_dexterity_alarms([d for _, d in dex], acks, cfg)
+    pub = alarm_events(log, CODE_DEXTERITY_LOW)
+    bad = compare_alarms(pub, exp, period_us, args.ack_tol_ms * 1000)
+    n_thr = sum(1 for e in exp if e[4] == "threshold")
+    tap(not bad, f"DEXTERITY_LOW: {len(pub)} published changes = the {len(exp)} the I_mean series, "
+        f"thresholds, deadband, delays and {len(acks)} acks imply (threshold changes within "
+        f"{period_us} us, ack changes within {args.ack_tol_ms} ms)", "\n".join(bad))
+    for t, inst, s, act, why in exp:
+        note(f"DEXTERITY_LOW #{inst} -> {STATE_NAME[s]} at {t} ({why})")
+    if args.expect_alarms:
+        kinds = {(i, STATE_NAME[s], w) for _, i, s, _, w in exp}
+        want = {tuple(x.split(":")) for x in args.expect_alarms.split(",")}
+        want = {(int(i), s, w) for i, s, w in want}
+        tap(want <= kinds, f"the excerpt exercises {sorted(want)}", f"only {sorted(kinds)}")
+    else:
+        tap(n_thr == 0 and not pub, "no DEXTERITY_LOW change (I_mean stays above 0.30 m)",
+            f"expected {exp}, published {pub}")
+    if args.acks:
+        sent = [l.split() for l in open(args.acks) if l.startswith("ack ")]
+        tap(len(sent) == len(acks), f"every acknowledgement sent reached the log ({len(sent)})",
+            f"sent {len(sent)}, logged {len(acks)}")
+
+
+# ---- faults ------------------------------------------------------------------------------
+
+def parse_expected(path):
+    rows = []
+    for line in open(path):
+        w = line.split("#")[0].split()
+        if w:
+            rows.append((w[0], dict(kv.split("=", 1) for kv in w[1:] if "=" in kv)))
+    return rows
+
+
+def expected_counts(rows):
+    """Per-id verdict counts a receiver must report for the injected faults. A 4-bit alive
+    counter shows n lost frames as a jump of (n + 1) mod 15, so n frames of a silence count
+    as ((n + 1) mod 15) - 1 lost; SYNC's 1..240 counter the same mod 240."""
+    want = {}
+
+    def add(can_id, key, n):
+        want.setdefault(can_id, {}).setdefault(key, 0)
+        want[can_id][key] += n
+
+    for kind, kv in rows:
+        if kind == "crc":
+            i, n = int(kv["id"], 16), int(kv["applied"])
+            add(i, "wrong_crc", n)
+            add(i, "lost", n)          # the next accepted frame's counter jumps over them
+            add(i, "ok_some_lost", 1)
+        elif kind == "drop" and int(kv["id"], 16) < 0x700:
+            i, n = int(kv["id"], 16), int(kv["applied"])
+            add(i, "lost", n)
+            add(i, "ok_some_lost", 1)
+        elif kind == "repeat":
+            add(int(kv["id"], 16), "repeated", int(kv["applied"]))
+        elif kind == "silent":
+            node = int(kv["node"])
+            ids = [(0x190, int(kv["data"]))] if node == 16 else \
+                [(0x180 + node, int(kv["data"])), (0x280 + node, int(kv["motor"]))]
+            for i, n in ids:
+                if n:
+                    add(i, "lost", (n + 1) % 15 - 1)
+                    add(i, "ok_some_lost", 1)
+        elif kind == "sync_missing":
+            n = int(kv["applied"])
+            add(0x080, "lost", n % 240)
+            add(0x080, "ok_some_lost", 1)
+    return want
+
+
+def src_to_out(windows, t_src):
+    for w in windows:
+        if w["src_start_s"] <= t_src < w["src_end_s"]:
+            return t_src - w["src_start_s"] + w["out_start_s"]
+    return None
+
+
+def read_candump(path, epoch_us):
+    """candump -L lines: [(rx_us, out_time_s_unknown=None, id, data)]."""
+    out = []
+    for line in open(path):
+        m = re.match(r"\((\d+)\.(\d{6})\) \S+ ([0-9A-Fa-f]+)#(\S*)", line)
+        if m:
+            out.append((int(m.group(1)) * 1000000 + int(m.group(2)), int(m.group(3), 16), m.group(4)))
+    return out
+
+
+def check_faults(args):
+    cfg = yaml_scalars(args.config)
+    log = read_log(args.log)
+    ex = json.load(open(args.excerpt))
+    rows = parse_expected(args.expected)
+    st = final_status(log)
+    if not tap(st is not None, "dexmond published STATUS"):
+        return
+    want = expected_counts(rows)
+    frames = {int(k, 16): n for k, n in ex["frames_id"].items()}
+    bad = []
+    for k, can_id in enumerate(st.can_id):
+        got = {"ok": st.frames_ok[k], "ok_some_lost": st.frames_ok_some_lost[k], "lost": st.frames_lost[k],
+               "repeated": st.frames_repeated[k], "wrong_crc": st.frames_wrong_crc[k],
+               "invalid": st.frames_invalid[k]}
+        w = {key: 0 for key in got}
+        w.update(want.get(can_id, {}))
+        w["ok"] = frames.get(can_id, 0) - w["ok_some_lost"] - w["repeated"] - w["wrong_crc"] - w["invalid"]
+        for key in got:
+            if got[key] != w[key]:
+                bad.append(f"0x{can_id:03X} {key}: {got[key]}, want {w[key]}")
+    tap(not bad, "STATUS per-id verdicts = faults.expected (wrong CRC, lost, repeated, OK) for "
+        f"all {len(st.can_id)} ids", "\n".join(bad))
+    for kind in ("crc", "drop", "repeat"):
+        n = sum(int(kv["applied"]) for k, kv in rows if k == kind)
+        note(f"{kind}: {n} frames injected")
+    tap(st.frames_total == ex["frames"], f"frames_total {st.frames_total} = the {ex['frames']} replayed")
+    tap(st.kernel_drops == 0 and st.frames_unknown_id == 0, "no kernel drops, no unknown ids",
+        f"kernel_drops {st.kernel_drops}, unknown {st.frames_unknown_id}")
+
+    # candump saw exactly the replayed frames: dexmond put nothing on the bus.
+    dump = read_candump(args.candump, ex["epoch_us"])
+    tap(len(dump) == ex["frames"], f"candump on the bus saw exactly the {ex['frames']} replayed frames "
+        f"(dexmond sent none)", f"candump saw {len(dump)}")
+
+    # Timeouts, from candump's kernel timestamps (the daemon's own clock) of the last frame
+    # before each silence, and the published JOINT_STATE / DEXTERITY.
+    period = float(cfg["bus.sync_period_s"])
+    stale_j = int(cfg["bus.joint_stale_periods"]) * period
+    stale_p = float(cfg["bus.pressure_stale_s"])
+    lost_s = float(cfg["bus.node_lost_s"])
+    js = [m for _, m in log["JOINT_STATE"]]
+    dex = [m for _, m in log["DEXTERITY"]]
+    ex_epoch = ex["epoch_us"]
+    # wall time of each replayed frame = candump rx; the excerpt's frame k is candump's k-th.
+    log_t = []
+    for line in open(args.excerpt_log):
+        if line.startswith("("):
+            s, u = line[1:].split(")", 1)[0].split(".")
+            log_t.append(int(s) * 1000000 + int(u))
+    if len(log_t) != len(dump):
+        return
+    def wall(t_out_s):
+        """Wall time (us) of the first replayed frame at or after excerpt time t_out_s."""
+        import bisect
+        k = bisect.bisect_left(log_t, ex_epoch + round(t_out_s * 1e6))
+        return dump[min(k, len(dump) - 1)][0]
+
+    def last_frame_before(can_ids, t_us):
+        c = [r for r, i, _ in dump if i in can_ids and r < t_us]
+        return c[-1] if c else None
+
+    def first_frame_after(can_ids, t_us):
+        for r, i, _ in dump:
+            if i in can_ids and r >= t_us:
+                return r
+        return None
+
+    W = ex["windows"]
+    for kind, kv in rows:
+        if kind != "silent" and kind != "encoder_fault" and kind != "pressure_fault":
+            continue
+        t0 = src_to_out(W, float(kv["t_s"]))
+        dur = float(kv["duration_s"])
+        start_us = wall(t0)
+        if kind == "silent":
+            node = int(kv["node"])
+            ids = {0x190} if node == 16 else {0x180 + node}
+            last = last_frame_before(ids, start_us + 500)
+            back = first_frame_after(ids, start_us + round(dur * 1e6) - 2000)
+            timeout = stale_p if node == 16 else stale_j
+            if node == 16:
+                flagged = [d.utime for d in dex if last < d.utime < back and
+                           d.invalid_reasons & dexterity_t.INVALID_PRESSURE_STALE]
+            else:
+                flagged = [m.utime for m in js if last < m.utime < back and
+                           m.flags[node - 1] & joint_state_t.FLAG_STALE]
+            first = flagged[0] if flagged else None
+            lim = round((timeout + 2 * period) * 1e6)
+            tap(first is not None and first - last <= lim and first - last >= round(timeout * 1e6) - round(period * 1e6),
+                f"silent node {node} ({dur:g} s): stale flagged {((first or 0) - last) / 1000:.1f} ms after its "
+                f"last frame (timeout {timeout * 1000:g} ms, +2 periods allowed)",
+                f"last frame {last}, first flag {first}, frames back {back}")
+            gap = [d for d in dex if last + round((timeout + 2 * period) * 1e6) < d.utime < back]
+            tap(gap and not any(d.valid for d in gap),
+                f"silent node {node}: DEXTERITY invalid throughout ({len(gap)} messages)",
+                f"{sum(d.valid for d in gap)} valid of {len(gap)}")
+            if dur > lost_s:
+                hb = last_frame_before({0x700 + node}, start_us + 500)
+                lost = [d.utime for d in dex if d.utime > hb and d.invalid_reasons & dexterity_t.INVALID_NODE_LOST]
+                nl = [a for _, a in log["ALARM"] if a.code == alarm_t.CODE_NODE_LOST and a.instance == node and a.active]
+                tap(lost and abs(lost[0] - (hb + lost_s * 1e6)) <= 0.1e6 and nl
+                    and abs(nl[0].utime - (hb + lost_s * 1e6)) <= 0.02e6,
+                    f"silent node {node}: lost {((lost[0] if lost else 0) - hb) / 1e6:.3f} s after its last "
+                    f"HEARTBEAT (node_lost_s {lost_s:g}), NODE_LOST alarm active",
+                    f"last heartbeat {hb}, first NODE_LOST set {lost[:1]}, alarm {[a.utime for a in nl[:1]]}")
+        else:
+            bit = dexterity_t.INVALID_ENCODER_FAULT if kind == "encoder_fault" else dexterity_t.INVALID_PRESSURE_FAULT
+            lo, hi = float(kv["first_s"]), float(kv["last_s"])
+            a_us, b_us = wall(src_to_out(W, lo)), wall(src_to_out(W, hi))
+            inside = [d for d in dex if a_us + 3000 <= d.utime <= b_us]
+            what = f"joint {kv['joint']}" if kind == "encoder_fault" else f"pressure {kv['band']}"
+            tap(inside and all((not d.valid) and d.invalid_reasons & bit for d in inside),
+                f"{kind} {what} ({dur:g} s): DEXTERITY invalid with the fault bit throughout "
+                f"({len(inside)} messages)", f"{sum(d.valid for d in inside)} valid")
+            after = [d for d in dex if d.utime > b_us + 0.3e6][:50]
+            tap(after and any(d.valid for d in after), f"{kind} {what}: valid again after it")
+    # SYNC missing for 2 s: no sets; snapshots every 100 ms, all invalid.
+    for kind, kv in rows:
+        if kind == "sync_missing" and float(kv["duration_s"]) >= 1.0:
+            a_us = wall(src_to_out(W, float(kv["first_s"]))) + 10000
+            b_us = wall(src_to_out(W, float(kv["last_s"])))
+            inside = [d for d in dex if a_us < d.utime < b_us]
+            tap(len(inside) >= 0.8 * (b_us - a_us) / 0.1e6 and not any(d.valid for d in inside),
+                f"SYNC missing {float(kv['duration_s']):g} s: {len(inside)} invalid DEXTERITY meanwhile "
+                f"(never silence, never valid)", f"{sum(d.valid for d in inside)} valid")
+
+
+# ---- link down/up ------------------------------------------------------------------------
+
+def check_link(args):
+    log = read_log(args.log)
+    ev = dict(l.split() for l in open(args.events) if len(l.split()) == 2)
+    down, up = int(ev["down_us"]), int(ev["up_us"])
+    st = final_status(log)
+    alarms = [a for _, a in log["ALARM"] if a.code == alarm_t.CODE_CAN_INTERFACE_DOWN]
+    act = [a for a in alarms if a.active and a.state == UNACKED]
+    clr = [a for a in alarms if not a.active]
+    tap(act and down <= act[0].utime <= down + 3e6,
+        f"CAN_INTERFACE_DOWN active {((act[0].utime if act else 0) - down) / 1e6:.2f} s after ip link down",
+        f"down at {down}, events {[(a.utime, a.state) for a in alarms]}")
+    tap(clr and up <= clr[0].utime <= up + 5e6,
+        f"CAN_INTERFACE_DOWN cleared {((clr[0].utime if clr else 0) - up) / 1e6:.2f} s after ip link up",
+        f"up at {up}, events {[(a.utime, a.state) for a in alarms]}")
+    tap(st is not None and st.interface_reopens >= 1, f"STATUS counts the reopen ({st.interface_reopens if st else '-'})")
+    dex = [m for _, m in log["DEXTERITY"]]
+    meanwhile = [d for d in dex if down + 1.5e6 < d.utime < up]
+    tap(meanwhile and not any(d.valid for d in meanwhile),
+        f"while down: DEXTERITY still published ({len(meanwhile)}), all invalid")
+    after = [d for d in dex if d.utime > up and d.valid]
+    tap(bool(after), f"after up: valid DEXTERITY again ({len(after)}, first "
+        f"{((after[0].utime if after else 0) - up) / 1e6:.2f} s after up)")
+
+
+def check_status(args):
+    log = read_log(args.log)
+    st = final_status(log)
+    if not tap(st is not None, "dexmond published a final STATUS"):
+        return
+    tap(st.malformed_lines == args.malformed, f"STATUS malformed_lines {st.malformed_lines} = {args.malformed} "
+        "counted by the test's own parser")
+    tap(st.frames_total == args.frames, f"STATUS frames_total {st.frames_total} = {args.frames} good lines")
+
+
+def parser():
+    ap = argparse.ArgumentParser(description="dexmond integration checks (TAP)")
+    ap.add_argument("what", choices=["tank", "faults", "link", "status"])
+    ap.add_argument("--name", default="")
+    ap.add_argument("--log", required=True)
+    ap.add_argument("--config")
+    ap.add_argument("--dexmon")
+    ap.add_argument("--acks")
+    ap.add_argument("--ack-tol-ms", type=int, default=500)
+    ap.add_argument("--expect-alarms", default="")
+    ap.add_argument("--excerpt")
+    ap.add_argument("--excerpt-log")
+    ap.add_argument("--expected")
+    ap.add_argument("--candump")
+    ap.add_argument("--events")
+    ap.add_argument("--malformed", type=int)
+    ap.add_argument("--frames", type=int)
+    return ap
+
+
+def main(argv):
+    """Several checks in one process (Python starts slowly in the VM): separate them by ::."""
+    global NAME
+    jobs, cur = [], []
+    for a in argv:
+        if a == "::":
+            jobs.append(cur)
+            cur = []
+        else:
+            cur.append(a)
+    jobs.append(cur)
+    run = {"tank": check_tank, "faults": check_faults, "link": check_link, "status": check_status}
+    for job in jobs:
+        args = parser().parse_args(job)
+        NAME = args.name
+        try:
+            run[args.what](args)
+        except Exception as e:  # a crash of the checker is a failed check, not a silent skip
+            tap(False, f"{args.what} checker ran to the end", f"{type(e).__name__}: {e}")
+    return 1 if FAILED else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

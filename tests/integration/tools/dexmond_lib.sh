@@ -1,0 +1,73 @@
+# Helpers of the dexmond integration tests (test_dexmond_*.sh) and the demo, on top of
+# tests/integration/lib.sh: a private LCM URL, a YAML copy, starting dexmond + lcm-logger,
+# and waiting until a busy process has worked off its backlog. Source after lib.sh.
+
+# A udpm URL on a port of its own (nothing else in the run publishes there), with a socket
+# buffer that holds seconds of dexmond's traffic, so a busy VM delays the logger instead of
+# making it drop. Inside the VM the kernel's cap is raised to match.
+dxm_lcm_url() {  # [port offset]
+  [ "${DEXMON_VM:-}" != 1 ] || echo 16777216 > /proc/sys/net/core/rmem_max
+  echo "udpm://239.255.76.67:$((7720 + ${1:-0} + $$ % 40))?ttl=0&recv_buf_size=8388608"
+}
+
+# dxm_config OUT [sed expressions...]: the shipped YAML with an absolute urdf path, edited.
+dxm_config() {
+  local out=$1
+  shift
+  local e=(-e "s|^urdf: .*|urdf: $DXM_ROOT/host/config/deepsea_arm.urdf|")
+  for x in "$@"; do e+=(-e "$x"); done
+  sed "${e[@]}" "$DXM_ROOT/host/config/deepsea_arm.yaml" > "$out"
+}
+
+# cpu_ticks PID: user + system clock ticks the process has used so far (empty if gone).
+cpu_ticks() { awk '{ print $14 + $15 }' "/proc/$1/stat" 2> /dev/null; }
+
+# wait_idle SECONDS PID...: until every PID uses under 10 % of a CPU over half a second
+# (dexmond and lcm-logger have worked off what the kernel queued for them); 1 on timeout.
+wait_idle() {
+  local max=$1 hz end p a b busy
+  shift
+  hz=$(getconf CLK_TCK)
+  end=$(($(date +%s) + max))
+  while (($(date +%s) < end)); do
+    busy=0
+    declare -A t0=()
+    for p in "$@"; do t0[$p]=$(cpu_ticks "$p"); done
+    sleep 0.5
+    for p in "$@"; do
+      a=${t0[$p]:-}
+      b=$(cpu_ticks "$p")
+      [ -n "$a" ] && [ -n "$b" ] || continue
+      (((b - a) * 20 > hz)) && busy=1
+    done
+    unset t0
+    ((busy)) || return 0
+  done
+  return 1
+}
+
+# dxm_start NAME CONFIG URL [dexmond args...]: lcm-logger (niced: it has a big buffer and may
+# lag) into $T/NAME.lcmlog and dexmond on IFACE; waits until dexmond's first STATUS is in the
+# log. Sets LOGGER_PID, DAEMON_PID. 1 if they do not come up.
+dxm_start() {
+  local name=$1 cfg=$2 url=$3
+  shift 3
+  bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
+  LOGGER_PID=$BG_PID
+  bg_start "$DXM_OUT/bin/dexmond" --config "$cfg" --lcm-url "$url" "$@" 2> "$T/$name.err"
+  DAEMON_PID=$BG_PID
+  wait_for 90 grep -qa DEXMON_STATUS "$T/$name.lcmlog"
+}
+
+# dxm_stop NAME: let dexmond and the logger drain, stop dexmond (TERM, its exit status in
+# DAEMON_RC), then the logger. The last line of dexmond's stderr goes to a TAP comment.
+dxm_stop() {
+  local name=$1
+  wait_idle 120 "$DAEMON_PID" "$LOGGER_PID" || echo "# $name: dexmond/lcm-logger still busy after 120 s"
+  DAEMON_RC=0
+  bg_stop "$DAEMON_PID" TERM || DAEMON_RC=$?
+  wait_idle 60 "$LOGGER_PID" || true
+  sleep 0.5  # > the logger's flush interval
+  bg_stop "$LOGGER_PID" INT || true
+  echo "# $(tail -n 1 "$T/$name.err")"
+}
