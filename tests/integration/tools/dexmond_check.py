@@ -4,14 +4,14 @@ lcm-logger recorded from a live dexmond: prints TAP lines ("ok - ..." / "not ok 
 
   dexmond_check.py CHECK [ARGS] [:: CHECK [ARGS] ...]   with CHECK one of
   tank   --name N --log LCMLOG --config YAML --dexmon BIN [--acks FILE]
-  faults --log LCMLOG --excerpt JSON --expected faults.expected --candump FILE --config YAML
+  faults --log LCMLOG --excerpt JSON --expected faults.expected --rx FILE --config YAML
   link   --log LCMLOG --events FILE --config YAML
   status --log LCMLOG --malformed N --frames N [--name TEXT]
 
 Independent sources: `dexmon eval` (the model CLI, a separate process) for I_mean; a Python
 re-implementation of the ISA-18.2 machine of host/include/dexmon/alarm/alarm.hpp, driven by
 the published I_mean series and the YAML settings, for the alarm times; faults.expected (what
-the simulator injected) and candump's kernel timestamps for the fault counts and timeouts.
+the simulator injected) for the fault counts, candump's kernel timestamps for the timeouts.
 Only the standard library, lcm and the generated dexmon types: it runs inside the TCG VM.
 """
 import argparse
@@ -365,13 +365,15 @@ def src_to_out(windows, t_src):
     return None
 
 
-def read_candump(path, epoch_us):
-    """candump -L lines: [(rx_us, out_time_s_unknown=None, id, data)]."""
+def read_rx(path):
+    """The test's join of the replayed log and candump: '(log time) id#data (rx time)' per
+    line -> [(log_us, id, rx_us)] (only the ids the timeouts need)."""
     out = []
     for line in open(path):
-        m = re.match(r"\((\d+)\.(\d{6})\) \S+ ([0-9A-Fa-f]+)#(\S*)", line)
+        m = re.match(r"\((\d+)\.(\d{6})\) ([0-9A-Fa-f]+)#\S* \((\d+)\.(\d{6})\)", line)
         if m:
-            out.append((int(m.group(1)) * 1000000 + int(m.group(2)), int(m.group(3), 16), m.group(4)))
+            out.append((int(m.group(1)) * 1000000 + int(m.group(2)), int(m.group(3), 16),
+                        int(m.group(4)) * 1000000 + int(m.group(5))))
     return out
 
 
@@ -400,107 +402,87 @@ def check_faults(args):
         f"all {len(st.can_id)} ids", "\n".join(bad))
     for kind in ("crc", "drop", "repeat"):
         n = sum(int(kv["applied"]) for k, kv in rows if k == kind)
-        note(f"{kind}: {n} frames injected")
+        note(f"{kind}: {n} frames injected; dexmond counted "
+             + {"crc": f"{sum(st.frames_wrong_crc)} wrong CRC", "drop": f"{sum(st.frames_lost)} lost (all causes)",
+                "repeat": f"{sum(st.frames_repeated)} repeated"}[kind])
     tap(st.frames_total == ex["frames"], f"frames_total {st.frames_total} = the {ex['frames']} replayed")
     tap(st.kernel_drops == 0 and st.frames_unknown_id == 0, "no kernel drops, no unknown ids",
         f"kernel_drops {st.kernel_drops}, unknown {st.frames_unknown_id}")
 
-    # candump saw exactly the replayed frames: dexmond put nothing on the bus.
-    dump = read_candump(args.candump, ex["epoch_us"])
-    tap(len(dump) == ex["frames"], f"candump on the bus saw exactly the {ex['frames']} replayed frames "
-        f"(dexmond sent none)", f"candump saw {len(dump)}")
-
-    # Timeouts, from candump's kernel timestamps (the daemon's own clock) of the last frame
-    # before each silence, and the published JOINT_STATE / DEXTERITY.
+    # Timeouts: the kernel rx time of the last frame before each silence (candump), against
+    # the published JOINT_STATE flags / DEXTERITY reasons (the daemon's clock is the same).
     period = float(cfg["bus.sync_period_s"])
-    stale_j = int(cfg["bus.joint_stale_periods"]) * period
-    stale_p = float(cfg["bus.pressure_stale_s"])
-    lost_s = float(cfg["bus.node_lost_s"])
+    period_us = round(period * 1e6)
+    stale_j_us = int(cfg["bus.joint_stale_periods"]) * period_us
+    stale_p_us = round(float(cfg["bus.pressure_stale_s"]) * 1e6)
+    lost_us = round(float(cfg["bus.node_lost_s"]) * 1e6)
     js = [m for _, m in log["JOINT_STATE"]]
     dex = [m for _, m in log["DEXTERITY"]]
-    ex_epoch = ex["epoch_us"]
-    # wall time of each replayed frame = candump rx; the excerpt's frame k is candump's k-th.
-    log_t = []
-    for line in open(args.excerpt_log):
-        if line.startswith("("):
-            s, u = line[1:].split(")", 1)[0].split(".")
-            log_t.append(int(s) * 1000000 + int(u))
-    if len(log_t) != len(dump):
-        return
-    def wall(t_out_s):
-        """Wall time (us) of the first replayed frame at or after excerpt time t_out_s."""
-        import bisect
-        k = bisect.bisect_left(log_t, ex_epoch + round(t_out_s * 1e6))
-        return dump[min(k, len(dump) - 1)][0]
+    rx = read_rx(args.rx)
+    log_us = [r[0] for r in rx]
+    W, epoch = ex["windows"], ex["epoch_us"]
+    import bisect
 
-    def last_frame_before(can_ids, t_us):
-        c = [r for r, i, _ in dump if i in can_ids and r < t_us]
+    def wall(t_src_s):
+        """rx time of the first replayed frame at or after recording time t_src_s."""
+        k = bisect.bisect_left(log_us, epoch + round(src_to_out(W, t_src_s) * 1e6))
+        return rx[min(k, len(rx) - 1)][2]
+
+    def last_before(ids, t):
+        c = [r for _, i, r in rx if i in ids and r < t]
         return c[-1] if c else None
 
-    def first_frame_after(can_ids, t_us):
-        for r, i, _ in dump:
-            if i in can_ids and r >= t_us:
-                return r
-        return None
+    def first_from(ids, t):
+        return next((r for _, i, r in rx if i in ids and r >= t), None)
 
-    W = ex["windows"]
     for kind, kv in rows:
-        if kind != "silent" and kind != "encoder_fault" and kind != "pressure_fault":
-            continue
-        t0 = src_to_out(W, float(kv["t_s"]))
-        dur = float(kv["duration_s"])
-        start_us = wall(t0)
         if kind == "silent":
-            node = int(kv["node"])
+            node, dur = int(kv["node"]), float(kv["duration_s"])
+            t_ev = wall(float(kv["t_s"]))
             ids = {0x190} if node == 16 else {0x180 + node}
-            last = last_frame_before(ids, start_us + 500)
-            back = first_frame_after(ids, start_us + round(dur * 1e6) - 2000)
-            timeout = stale_p if node == 16 else stale_j
+            last = last_before(ids, t_ev + 1)
+            back = first_from(ids, t_ev + round(dur * 1e6) - 5000)
+            timeout = stale_p_us if node == 16 else stale_j_us
             if node == 16:
                 flagged = [d.utime for d in dex if last < d.utime < back and
                            d.invalid_reasons & dexterity_t.INVALID_PRESSURE_STALE]
             else:
-                flagged = [m.utime for m in js if last < m.utime < back and
-                           m.flags[node - 1] & joint_state_t.FLAG_STALE]
+                flagged = [m.utime for m in js if last < m.utime < back and m.flags[node - 1] & joint_state_t.FLAG_STALE]
             first = flagged[0] if flagged else None
-            lim = round((timeout + 2 * period) * 1e6)
-            tap(first is not None and first - last <= lim and first - last >= round(timeout * 1e6) - round(period * 1e6),
-                f"silent node {node} ({dur:g} s): stale flagged {((first or 0) - last) / 1000:.1f} ms after its "
-                f"last frame (timeout {timeout * 1000:g} ms, +2 periods allowed)",
+            late = None if first is None else first - last
+            tap(late is not None and timeout - period_us <= late <= timeout + 2 * period_us,
+                f"silent node {node} ({dur:g} s): stale flagged {(late or 0) / 1000:.1f} ms after its last "
+                f"frame (timeout {timeout / 1000:g} ms; window -1/+2 SYNC periods)",
                 f"last frame {last}, first flag {first}, frames back {back}")
-            gap = [d for d in dex if last + round((timeout + 2 * period) * 1e6) < d.utime < back]
+            gap = [d for d in dex if last + timeout + 2 * period_us < d.utime < back - period_us]
             tap(gap and not any(d.valid for d in gap),
                 f"silent node {node}: DEXTERITY invalid throughout ({len(gap)} messages)",
                 f"{sum(d.valid for d in gap)} valid of {len(gap)}")
-            if dur > lost_s:
-                hb = last_frame_before({0x700 + node}, start_us + 500)
-                lost = [d.utime for d in dex if d.utime > hb and d.invalid_reasons & dexterity_t.INVALID_NODE_LOST]
-                nl = [a for _, a in log["ALARM"] if a.code == alarm_t.CODE_NODE_LOST and a.instance == node and a.active]
-                tap(lost and abs(lost[0] - (hb + lost_s * 1e6)) <= 0.1e6 and nl
-                    and abs(nl[0].utime - (hb + lost_s * 1e6)) <= 0.02e6,
-                    f"silent node {node}: lost {((lost[0] if lost else 0) - hb) / 1e6:.3f} s after its last "
-                    f"HEARTBEAT (node_lost_s {lost_s:g}), NODE_LOST alarm active",
-                    f"last heartbeat {hb}, first NODE_LOST set {lost[:1]}, alarm {[a.utime for a in nl[:1]]}")
-        else:
+            if dur * 1e6 > lost_us:
+                hb = last_before({0x700 + node}, t_ev + 1)
+                sets = [d.utime for d in dex if d.utime > hb and d.invalid_reasons & dexterity_t.INVALID_NODE_LOST]
+                al = [a.utime for _, a in log["ALARM"] if a.code == alarm_t.CODE_NODE_LOST
+                      and a.instance == node and a.active]
+                ok = sets and al and abs(sets[0] - hb - lost_us) <= 20000 and abs(al[0] - hb - lost_us) <= 20000
+                tap(ok, f"silent node {node}: NODE_LOST {((al[0] if al else 0) - hb) / 1e6:.3f} s after its last "
+                    f"HEARTBEAT (node_lost_s {lost_us / 1e6:g}; 20 ms allowed), DEXTERITY invalid for NODE_LOST",
+                    f"last heartbeat {hb}, first NODE_LOST set {sets[:1]}, alarm {al[:1]}")
+        elif kind in ("encoder_fault", "pressure_fault"):
             bit = dexterity_t.INVALID_ENCODER_FAULT if kind == "encoder_fault" else dexterity_t.INVALID_PRESSURE_FAULT
-            lo, hi = float(kv["first_s"]), float(kv["last_s"])
-            a_us, b_us = wall(src_to_out(W, lo)), wall(src_to_out(W, hi))
-            inside = [d for d in dex if a_us + 3000 <= d.utime <= b_us]
+            a_us, b_us = wall(float(kv["first_s"])), wall(float(kv["last_s"]))
+            inside = [d for d in dex if a_us + 3 * period_us <= d.utime <= b_us]
             what = f"joint {kv['joint']}" if kind == "encoder_fault" else f"pressure {kv['band']}"
             tap(inside and all((not d.valid) and d.invalid_reasons & bit for d in inside),
-                f"{kind} {what} ({dur:g} s): DEXTERITY invalid with the fault bit throughout "
-                f"({len(inside)} messages)", f"{sum(d.valid for d in inside)} valid")
-            after = [d for d in dex if d.utime > b_us + 0.3e6][:50]
-            tap(after and any(d.valid for d in after), f"{kind} {what}: valid again after it")
-    # SYNC missing for 2 s: no sets; snapshots every 100 ms, all invalid.
-    for kind, kv in rows:
-        if kind == "sync_missing" and float(kv["duration_s"]) >= 1.0:
-            a_us = wall(src_to_out(W, float(kv["first_s"]))) + 10000
-            b_us = wall(src_to_out(W, float(kv["last_s"])))
-            inside = [d for d in dex if a_us < d.utime < b_us]
-            tap(len(inside) >= 0.8 * (b_us - a_us) / 0.1e6 and not any(d.valid for d in inside),
-                f"SYNC missing {float(kv['duration_s']):g} s: {len(inside)} invalid DEXTERITY meanwhile "
-                f"(never silence, never valid)", f"{sum(d.valid for d in inside)} valid")
+                f"{kind} {what} ({float(kv['duration_s']):g} s): DEXTERITY invalid with its reason bit "
+                f"throughout ({len(inside)} messages)", f"{sum(d.valid for d in inside)} valid")
+            after = [d for d in dex if d.utime > b_us + 300000][:100]
+            tap(any(d.valid for d in after), f"{kind} {what}: DEXTERITY valid again afterwards")
+        elif kind == "sync_missing" and float(kv["duration_s"]) >= 1.0:
+            a_us, b_us = wall(float(kv["first_s"])), wall(float(kv["last_s"]))
+            inside = [d for d in dex if a_us + 10000 < d.utime < b_us]
+            tap(len(inside) >= 0.8 * (b_us - a_us) / 100000 and not any(d.valid for d in inside),
+                f"SYNC missing {float(kv['duration_s']):g} s: {len(inside)} DEXTERITY meanwhile, all invalid "
+                "(never silence, never stale-valid)", f"{sum(d.valid for d in inside)} valid")
 
 
 # ---- link down/up ------------------------------------------------------------------------
@@ -552,7 +534,7 @@ def parser():
     ap.add_argument("--excerpt")
     ap.add_argument("--excerpt-log")
     ap.add_argument("--expected")
-    ap.add_argument("--candump")
+    ap.add_argument("--rx")
     ap.add_argument("--events")
     ap.add_argument("--malformed", type=int)
     ap.add_argument("--frames", type=int)

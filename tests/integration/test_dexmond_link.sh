@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# dexmond live on vcan: `ip link set IFACE down` in the middle of a replay, `up` 3 s later.
+# dexmond reports it (CAN_INTERFACE_DOWN alarm active then cleared, STATUS interface_reopens,
+# its stderr), keeps publishing (invalid) DEXTERITY while the bus is gone, reopens the
+# socket and publishes valid DEXTERITY again once frames flow after `up`; it never exits.
+# usage: test_dexmond_link.sh [iface]   (default vcan0; run by tests/integration/run.sh)
+set -euo pipefail
+source "$(dirname "$0")/lib.sh"
+iface=${1:-vcan0}
+require_iface "$iface"
+source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"
+require_file "$DXM_OUT/bin/dexmond"
+src=$DXM_OUT/tests/excerpts/tank_hydraulic_22.log
+require_file "$src"
+url=$(dxm_lcm_url 2)
+cfg=$T/link.yaml
+dxm_config "$cfg"
+# The first 9 s of the 22# excerpt (the 1 m and 45 MPa rests); after `up` its second part.
+cut_log() {  # FROM_S TO_S: the frames FROM_S..TO_S after the first
+  awk -F'[(.)]' -v a="$1" -v b="$2" 'NR == 1 { s0 = $2; u0 = $3 } { t = ($2 - s0) + ($3 - u0) / 1e6 } t >= a && t < b' "$src"
+}
+cut_log 0 9 > "$T/a.log"
+cut_log 6 9 > "$T/b.log"
+now_us() { date +%s%6N; }
+
+if ! dxm_start link "$cfg" "$url" --iface "$iface"; then
+  tap_not_ok "link: dexmond and lcm-logger start" "$(tail -n 3 "$T/link.err" "$T/link.logger")"
+  tap_done
+  exit 1
+fi
+bg_start "$DXM_ROOT/vcan_scripts/replay.sh" "$T/a.log" "$iface" > "$T/play_a.out" 2>&1
+play=$BG_PID
+sleep 3
+echo "down_us $(now_us)" > "$T/events"
+ip link set dev "$iface" down
+sleep 3
+echo "up_us $(now_us)" >> "$T/events"
+ip link set dev "$iface" up
+rc=0
+wait_for_exit 15 "$play" || true
+wait "$play" 2> /dev/null || rc=$?
+echo "# link: canplayer across the down: exit $rc ($(tail -n 1 "$T/play_a.out"))"
+sleep 1
+tap_check "link: canplayer replays again after up" "$DXM_ROOT/vcan_scripts/replay.sh" "$T/b.log" "$iface"
+sleep 1.5
+alive=0
+kill -0 "$DAEMON_PID" 2> /dev/null && alive=1
+tap_is "link: dexmond still running" "$alive" 1
+dxm_stop link
+tap_is "link: dexmond stops cleanly on SIGTERM" "$DAEMON_RC" 0
+tap_check "link: dexmond's stderr reports the interface down" grep -qE "$iface: interface (down|gone)" "$T/link.err"
+tap_check "link: dexmond's stderr reports the reopen" grep -q "$iface: interface up, socket reopened" "$T/link.err"
+
+rc=0
+"$DXM_PYTHON" "$DXM_ROOT/tests/integration/tools/dexmond_check.py" link --name link \
+  --log "$T/link.lcmlog" --events "$T/events" || rc=$?
+tap_is "link: dexmond_check.py exits 0" "$rc" 0
+tap_done
