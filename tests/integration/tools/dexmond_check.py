@@ -6,7 +6,7 @@ lcm-logger recorded from a live dexmond: prints TAP lines ("ok - ..." / "not ok 
   tank   --name N --log LCMLOG --config YAML --dexmon BIN [--acks FILE]
   faults --log LCMLOG --excerpt JSON --expected faults.expected --rx FILE --config YAML
   link   --log LCMLOG --events FILE --config YAML
-  status --log LCMLOG --malformed N --frames N [--name TEXT]
+  status --log LCMLOG --source replay:FILE --malformed N --frames N
 
 Independent sources: `dexmon eval` (the model CLI, a separate process) for I_mean; a Python
 re-implementation of the ISA-18.2 machine of host/include/dexmon/alarm/alarm.hpp, driven by
@@ -512,13 +512,15 @@ def check_link(args):
 
 
 def check_status(args):
+    """The final STATUS of one replay (STATUS.source = args.source) against the counts."""
     log = read_log(args.log)
-    st = final_status(log)
-    if not tap(st is not None, "dexmond published a final STATUS"):
+    mine = [m for _, m in log["STATUS"] if m.source == args.source]
+    if not tap(bool(mine), f"dexmond published STATUS for {args.source}"):
         return
+    st = max(mine, key=lambda m: (m.frames_total + m.malformed_lines, m.utime))
     tap(st.malformed_lines == args.malformed, f"STATUS malformed_lines {st.malformed_lines} = {args.malformed} "
-        "counted by the test's own parser")
-    tap(st.frames_total == args.frames, f"STATUS frames_total {st.frames_total} = {args.frames} good lines")
+        "counted by the test's own grammar")
+    tap(st.frames_total == args.frames, f"STATUS frames_total {st.frames_total} = {args.frames} frame lines")
 
 
 def parser():
@@ -538,6 +540,7 @@ def parser():
     ap.add_argument("--events")
     ap.add_argument("--malformed", type=int)
     ap.add_argument("--frames", type=int)
+    ap.add_argument("--source")
     return ap
 
 

@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# dexmond on bad input, never a crash: replay logs with truncated, garbage and oversized
+# lines (tests/data/bad_logs/mixed.log, a gzip cut in the middle, random bytes, a 1 MiB
+# line) are read to the end with every bad line counted (STATUS malformed_lines against
+# this script's own count with the candump -l grammar of can-utils' lib.c: 3 or 8 hex
+# digits, '#', 0..8 byte pairs; remote frames are not data) and exit 0; a missing log and
+# YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
+# has all) exit 2 with one message naming the file, the line marked "# BAD" and the field;
+# SIGHUP with a bad YAML keeps the old configuration and the daemon running.
+# Exit statuses are checked to be 0 or 2, never >= 128 (a signal).
+# usage: test_dexmond_bad_input.sh [iface]   (iface unused: replays from files)
+set -euo pipefail
+source "$(dirname "$0")/lib.sh"
+source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"
+dexmond=$DXM_OUT/bin/dexmond
+require_file "$dexmond"
+url=$(dxm_lcm_url 3)
+bad=$DXM_ROOT/tests/data/config_bad
+cfg=$T/good.yaml
+dxm_config "$cfg"
+
+# Bad logs, made here: a recording's gzip cut short, the end of a gzip file read as text
+# (binary, NULs, rare newlines), a 1 MiB line between good ones.
+cp "$DXM_ROOT/tests/data/bad_logs/mixed.log" "$T/mixed.log"
+head -c 60000 "$DXM_ROOT/tests/data/tank_synthetic.log.gz" > "$T/truncated.log.gz"
+tail -c 65536 "$DXM_ROOT/tests/data/tank_synthetic.log.gz" > "$T/garbage.log"  # binary, NULs
+(zcat "$DXM_ROOT/tests/data/tank_synthetic.log.gz" || true) | head -n 4000 > "$T/good4k.log"
+{
+  head -n 2000 "$T/good4k.log"
+  printf '(1765000000.600000) can0 181#'; head -c 1048576 /dev/zero | tr '\0' 'A'; echo
+  tail -n 2000 "$T/good4k.log"
+} > "$T/oversized.log"
+frame_re='^\([0-9]+\.[0-9]{6}\) [^ ]+ ([0-7][0-9A-Fa-f]{2}|[0-9A-Fa-f]{8})#([0-9A-Fa-f]{2}){0,8}$'
+
+bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/bad.lcmlog" > "$T/logger.out" 2>&1
+logger=$BG_PID
+# Subscribed yet? Publish probes until one lands in the log (as test_lcm_logger.sh does).
+probe_logged() { "$DXM_TOOLS/lcm_pub_dexterity" -u "$url" -c DXM_PROBE -n 1 && sleep 0.3 && grep -qa DXM_PROBE "$T/bad.lcmlog"; }
+require_file "$DXM_TOOLS/lcm_pub_dexterity"
+wait_for 60 probe_logged || tap_not_ok "lcm-logger records on $url" "$(cat "$T/logger.out")"
+checks=()
+for f in mixed.log truncated.log.gz garbage.log oversized.log; do
+  path=$T/$f
+  rc=0
+  # Real-time pacing, not --fast: the logger must keep up to record the final STATUS.
+  "$dexmond" --replay "$path" --speed 1 --exit-at-end --config "$cfg" --lcm-url "$url" 2> "$T/$f.err" || rc=$?
+  tap_is "$f: dexmond reads it to the end and exits 0" "$rc" 0
+  text() { case $f in *.gz) zcat -q "$path" 2> /dev/null || true ;; *) cat "$path" ;; esac; }
+  good=$(text | LC_ALL=C grep -acE "$frame_re" || true)
+  badn=$(text | LC_ALL=C grep -acvE "$frame_re|^$" || true)  # a cut last line counts too
+  echo "# $f: $good frame lines, $badn other lines; dexmond: $(grep -o 'end of log.*' "$T/$f.err" || echo '-')"
+  ((${#checks[@]} == 0)) || checks+=(::)
+  checks+=(status --name "$f" --log "$T/bad.lcmlog" --source "replay:$path" --malformed "$badn" --frames "$good")
+done
+rc=0
+"$dexmond" --replay "$T/no_such.log" --config "$cfg" --lcm-url "$url" 2> "$T/missing.err" || rc=$?
+tap_is "missing log: exit 2" "$rc" 2
+tap_check "missing log: the message names the file" grep -q "$T/no_such.log" "$T/missing.err"
+
+# Bad YAMLs: file:line of the "# BAD" line and the key written on it.
+for name in not_a_number unknown_field wrong_length unknown_oil ratio_negative critical_above_warning; do
+  y=$bad/$name.yaml
+  [ -r "$y" ] || { tap_not_ok "$name.yaml exists" "missing $y"; continue; }
+  line=$(grep -n '# BAD' "$y" | head -n 1 | cut -d: -f1)
+  key=$(grep '# BAD' "$y" | head -n 1 | sed -E 's/^ *([A-Za-z0-9_]+):.*/\1/')
+  rc=0
+  "$dexmond" --replay "$T/mixed.log" --config "$y" --lcm-url "$url" 2> "$T/$name.err" || rc=$?
+  tap_is "$name.yaml: exit 2" "$rc" 2
+  tap_check "$name.yaml: one message naming $name.yaml:$line and field '$key'" \
+    bash -c "[ \$(wc -l < '$T/$name.err') = 1 ] && grep -qE '$name\\.yaml:$line: ([A-Za-z0-9_]+\\.)*$key' '$T/$name.err'"
+done
+# The URDF the YAML points to is broken: the message names the URDF.
+rc=0
+"$dexmond" --replay "$T/mixed.log" --config "$bad/urdf_not_xml.yaml" --lcm-url "$url" 2> "$T/urdf.err" || rc=$?
+tap_is "urdf_not_xml.yaml: exit 2" "$rc" 2
+tap_check "urdf_not_xml.yaml: the message names the URDF file" grep -q 'not_xml\.urdf' "$T/urdf.err"
+
+# SIGHUP with a bad YAML: the old configuration stays, dexmond keeps running.
+live=$T/live.yaml
+cp "$cfg" "$live"
+bg_start "$dexmond" --replay "$DXM_ROOT/tests/data/tank_synthetic.log.gz" --config "$live" --lcm-url "$url" 2> "$T/hup.err"
+hup=$BG_PID
+wait_for_line 60 "$T/hup.err" 'started' || true
+sed "s|^urdf: .*|urdf: $DXM_ROOT/host/config/deepsea_arm.urdf|" "$bad/not_a_number.yaml" > "$live"
+kill -HUP "$hup"
+wait_for_line 30 "$T/hup.err" 'SIGHUP' || true
+tap_check "SIGHUP with a bad YAML: dexmond names the field and keeps the previous configuration" \
+  grep -qE 'SIGHUP: .*rho_w_kg_m3.*keeping the previous configuration' "$T/hup.err"
+alive=0
+kill -0 "$hup" 2> /dev/null && alive=1
+tap_is "SIGHUP with a bad YAML: dexmond still running" "$alive" 1
+rc=0
+bg_stop "$hup" TERM || rc=$?
+tap_is "SIGHUP with a bad YAML: then SIGTERM stops it with 0" "$rc" 0
+
+wait_idle 60 "$logger" || true
+sleep 0.5
+bg_stop "$logger" INT || true
+rc=0
+"$DXM_PYTHON" "$DXM_ROOT/tests/integration/tools/dexmond_check.py" "${checks[@]}" || rc=$?
+tap_is "bad input: dexmond_check.py exits 0" "$rc" 0
+tap_done
