@@ -21,6 +21,21 @@ rate_fps=0                       # frames per second measured on the previous re
 pin_tx=() pin_rx=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
 
+# The CAN core loops a sent frame back to local sockets through netif_rx, i.e. the sending
+# CPU's backlog, which drops beyond net.core.netdev_max_backlog (1000) frames when softirqs
+# lag (as they do in a loaded TCG VM). Inside the micro-VM (only there) raise it.
+backlog=/proc/sys/net/core/netdev_max_backlog
+if [ "${DEXMON_VM:-}" = 1 ] && [ -w "$backlog" ] && (($(cat "$backlog") < 200000)); then
+  echo "# netdev_max_backlog $(cat "$backlog") -> 200000 (inside the VM)"
+  echo 200000 > "$backlog"
+fi
+# Frames dropped at the backlogs so far (/proc/net/softnet_stat column 2, hex, one row a CPU).
+backlog_drops() {
+  local n=0 processed dropped rest
+  while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
+  echo "$n"
+}
+
 # candump's match-all receivers on IFACE (/proc/net/can/rcvlist_all, one line each)
 receivers() { awk -v d="$iface" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
 bound() { (($(receivers) > before)); }  # re-evaluated at each poll of wait_for
@@ -51,6 +66,7 @@ for name in "${recordings[@]}"; do
     bg_stop "$dump_pid" || true
     continue
   fi
+  drops0=$(backlog_drops)
   t0=$(date +%s.%N)
   tap_check "$name: replay.sh -t exits 0" "${pin_tx[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" "$log" "$iface" -t
   wait_for_exit 120 "$dump_pid" || true   # candump drains its buffer after canplayer ends
@@ -58,7 +74,11 @@ for name in "${recordings[@]}"; do
   bg_stop "$dump_pid" || true
   rate_fps=$(awk -v f="$want" -v a="$t0" -v b="$t1" 'BEGIN { printf "%d", f / (b - a) }')
   got=$(wc -l < "$T/$name.dump")
-  tap_is "$name: candump received $want frames" "$got" "$want"
+  if [ "$got" = "$want" ]; then
+    tap_ok "$name: candump received $want frames"
+  else
+    tap_not_ok "$name: candump received $want frames" "got $got; $(($(backlog_drops) - drops0)) dropped at the CPU backlogs (softnet_stat)"
+  fi
   tap_check "$name: the same id#data in the same order" \
     cmp <(cut -d' ' -f3 "$log") <(cut -d' ' -f3 "$T/$name.dump")
   awk -v n="$name" -v f="$want" -v a="$t0" -v b="$t1" 'BEGIN { printf "# %s: %d frames replayed in %.1f s\n", n, f, b - a }'
