@@ -4,14 +4,15 @@ lcm-logger recorded from a live dexmond: prints TAP lines ("ok - ..." / "not ok 
 
   dexmond_check.py CHECK [ARGS] [:: CHECK [ARGS] ...]   with CHECK one of
   tank   --name N --log LCMLOG --config YAML --dexmon BIN [--acks FILE]
-  faults --log LCMLOG --excerpt JSON --expected faults.expected --rx FILE --config YAML
+  faults --log LCMLOG --excerpt JSON --expected faults.expected --frames-file FILE --config YAML
   link   --log LCMLOG --events FILE --config YAML
   status --log LCMLOG --source replay:FILE --malformed N --frames N
 
 Independent sources: `dexmon eval` (the model CLI, a separate process) for I_mean; a Python
 re-implementation of the ISA-18.2 machine of host/include/dexmon/alarm/alarm.hpp, driven by
 the published I_mean series and the YAML settings, for the alarm times; faults.expected (what
-the simulator injected) for the fault counts, candump's kernel timestamps for the timeouts.
+the simulator injected) for the fault counts, the replayed log's frame times (on the
+receiver's clock) for the timeouts.
 Only the standard library, lcm and the generated dexmon types: it runs inside the TCG VM.
 """
 import argparse
@@ -365,16 +366,42 @@ def src_to_out(windows, t_src):
     return None
 
 
-def read_rx(path):
-    """The test's join of the replayed log and candump: '(log time) id#data (rx time)' per
-    line -> [(log_us, id, rx_us)] (only the ids the timeouts need)."""
+def read_frames(path):
+    """Lines '(log time) can0 id#data' of the replayed log (pre-filtered by the test) ->
+    [(log_us, id, data)]."""
     out = []
     for line in open(path):
-        m = re.match(r"\((\d+)\.(\d{6})\) ([0-9A-Fa-f]+)#\S* \((\d+)\.(\d{6})\)", line)
+        m = re.match(r"\((\d+)\.(\d{6})\) \S+ ([0-9A-Fa-f]+)#(\S*)", line)
         if m:
-            out.append((int(m.group(1)) * 1000000 + int(m.group(2)), int(m.group(3), 16),
-                        int(m.group(4)) * 1000000 + int(m.group(5))))
+            out.append((int(m.group(1)) * 1000000 + int(m.group(2)), int(m.group(3), 16), m.group(4)))
     return out
+
+
+def log_to_wall(frames, js):
+    """Map the replayed log's time to the receiver's clock: pair each published sample set
+    (JOINT_STATE with a SYNC counter; utime = the kernel rx time of its SYNC) with its SYNC
+    frame in the log (in order, by counter, skipping sets the logger may have missed), and
+    return f(log_us) = log_us + the offset of the nearest pair (local: canplayer's lag)."""
+    import bisect
+    syncs = [(t, int(d[:2], 16)) for t, i, d in frames if i == 0x080 and len(d) >= 2]
+    pairs, k = [], 0
+    for m in js:
+        if m.sync_counter < 0:
+            continue
+        while k < len(syncs) and syncs[k][1] != m.sync_counter:
+            k += 1
+        if k == len(syncs):
+            break
+        pairs.append((syncs[k][0], m.utime - syncs[k][0]))
+        k += 1
+    keys = [p[0] for p in pairs]
+
+    def f(log_us):
+        i = min(max(bisect.bisect_left(keys, log_us), 0), len(keys) - 1)
+        if i > 0 and abs(keys[i - 1] - log_us) < abs(keys[i] - log_us):
+            i -= 1
+        return log_us + pairs[i][1]
+    return f, len(pairs)
 
 
 def check_faults(args):
@@ -407,38 +434,35 @@ def check_faults(args):
                 "repeat": f"{sum(st.frames_repeated)} repeated"}[kind])
     tap(st.frames_total == ex["frames"], f"frames_total {st.frames_total} = the {ex['frames']} replayed")
     tap(st.kernel_drops == 0 and st.frames_unknown_id == 0, "no kernel drops, no unknown ids",
-        f"kernel_drops {st.kernel_drops}, unknown {st.frames_unknown_id}")
+        f"kernel_drops {st.kernel_drops} (the VM could not keep up), unknown {st.frames_unknown_id}")
 
-    # Timeouts: the kernel rx time of the last frame before each silence (candump), against
-    # the published JOINT_STATE flags / DEXTERITY reasons (the daemon's clock is the same).
-    period = float(cfg["bus.sync_period_s"])
-    period_us = round(period * 1e6)
+    # Timeouts: the receiver's time of the last frame before each silence (the log's time
+    # mapped onto the sets' kernel timestamps), against the published flags and reasons.
+    period_us = round(float(cfg["bus.sync_period_s"]) * 1e6)
     stale_j_us = int(cfg["bus.joint_stale_periods"]) * period_us
     stale_p_us = round(float(cfg["bus.pressure_stale_s"]) * 1e6)
     lost_us = round(float(cfg["bus.node_lost_s"]) * 1e6)
     js = [m for _, m in log["JOINT_STATE"]]
     dex = [m for _, m in log["DEXTERITY"]]
-    rx = read_rx(args.rx)
-    log_us = [r[0] for r in rx]
+    fr = read_frames(args.frames_file)
+    to_wall, n_pairs = log_to_wall(fr, js)
+    if not tap(n_pairs > 0.9 * frames.get(0x080, 0), f"{n_pairs} sample sets paired with their SYNC in the log"):
+        return
     W, epoch = ex["windows"], ex["epoch_us"]
-    import bisect
+    log_at = lambda t_src_s: epoch + round(src_to_out(W, t_src_s) * 1e6)
+    wall = lambda t_src_s: to_wall(log_at(t_src_s))
 
-    def wall(t_src_s):
-        """rx time of the first replayed frame at or after recording time t_src_s."""
-        k = bisect.bisect_left(log_us, epoch + round(src_to_out(W, t_src_s) * 1e6))
-        return rx[min(k, len(rx) - 1)][2]
+    def last_before(ids, t_log):
+        c = [t for t, i, _ in fr if i in ids and t < t_log]
+        return to_wall(c[-1]) if c else None
 
-    def last_before(ids, t):
-        c = [r for _, i, r in rx if i in ids and r < t]
-        return c[-1] if c else None
-
-    def first_from(ids, t):
-        return next((r for _, i, r in rx if i in ids and r >= t), None)
+    def first_from(ids, t_log):
+        return next((to_wall(t) for t, i, _ in fr if i in ids and t >= t_log), None)
 
     for kind, kv in rows:
         if kind == "silent":
             node, dur = int(kv["node"]), float(kv["duration_s"])
-            t_ev = wall(float(kv["t_s"]))
+            t_ev = log_at(float(kv["t_s"]))
             ids = {0x190} if node == 16 else {0x180 + node}
             last = last_before(ids, t_ev + 1)
             back = first_from(ids, t_ev + round(dur * 1e6) - 5000)
@@ -459,7 +483,7 @@ def check_faults(args):
                 f"silent node {node}: DEXTERITY invalid throughout ({len(gap)} messages)",
                 f"{sum(d.valid for d in gap)} valid of {len(gap)}")
             if dur * 1e6 > lost_us:
-                hb = last_before({0x700 + node}, t_ev + 1)
+                hb = last_before({0x700 + node}, t_ev + 1)  # its last HEARTBEAT
                 sets = [d.utime for d in dex if d.utime > hb and d.invalid_reasons & dexterity_t.INVALID_NODE_LOST]
                 al = [a.utime for _, a in log["ALARM"] if a.code == alarm_t.CODE_NODE_LOST
                       and a.instance == node and a.active]
@@ -536,7 +560,7 @@ def parser():
     ap.add_argument("--excerpt")
     ap.add_argument("--excerpt-log")
     ap.add_argument("--expected")
-    ap.add_argument("--rx")
+    ap.add_argument("--frames-file")
     ap.add_argument("--events")
     ap.add_argument("--malformed", type=int)
     ap.add_argument("--frames", type=int)

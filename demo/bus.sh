@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# make demo, the part on the CAN bus (run by demo/demo.sh on a kernel with vcan: inside the
+# CAN micro-VM here): dexmond on IFACE, lcm-logger recording every channel, the live view,
+# an operator stand-in that acknowledges the DEXTERITY_LOW warning, then canplayer replays LOG.
+# usage: demo/bus.sh OUTDIR LOG DURATION_S SPEED [iface]
+#   OUTDIR gets demo.lcmlog, dexmond.err, acks.txt, replay.txt (wall times), rc.
+set -euo pipefail
+out=${1:?usage: bus.sh OUTDIR LOG DURATION_S SPEED [iface]}
+log=${2:?}
+duration=${3:?}
+speed=${4:?}
+iface=${5:-vcan0}
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+OUT=${OUT:-build/default}
+case $OUT in /*) ;; *) OUT=$root/$OUT ;; esac
+BUILD=${BUILD:-build}
+case $BUILD in /*) ;; *) BUILD=$root/$BUILD ;; esac
+python=$BUILD/venv/bin/python
+export PYTHONPATH=$BUILD/lcm/python${PYTHONPATH:+:$PYTHONPATH}
+url=${LCM_DEFAULT_URL:-udpm://239.255.76.67:7667?ttl=0}
+mkdir -p "$out"
+
+pids=()
+cleanup() { local p; for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; }
+trap cleanup EXIT
+stop() {  # PID SIGNAL: signal it and wait (at most 10 s); its status
+  kill -"$2" "$1" 2> /dev/null || true
+  for _ in $(seq 100); do kill -0 "$1" 2> /dev/null || break; sleep 0.1; done
+  local rc=0
+  wait "$1" 2> /dev/null || rc=$?
+  return $rc
+}
+say() { echo "demo: $*"; }
+
+"$root/vcan_scripts/setup_vcan.sh" "$iface" > /dev/null
+# The logger gets a socket buffer that holds seconds of traffic (the VM may be busy).
+[ "${DEXMON_VM:-}" != 1 ] || echo 16777216 > /proc/sys/net/core/rmem_max
+sep='?'
+[[ $url != *\?* ]] || sep='&'
+nice -n 10 lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$out/demo.lcmlog" \
+  > "$out/logger.out" 2>&1 &
+logger=$!
+pids+=("$logger")
+plain=()
+[ "${DEMO_PLAIN:-}" != 1 ] || plain=(--plain)
+rm -f "$out/.ready"
+"$python" "$root/demo/live_view.py" --url "$url" --duration-s "$duration" --speed "$speed" \
+  --ready-file "$out/.ready" "${plain[@]}" &
+view=$!
+pids+=("$view")
+# The operator acknowledges the DEXTERITY_LOW warning 2 s after it goes active.
+"$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED > "$out/acks.txt" 2> "$out/agent.err" &
+agent=$!
+pids+=("$agent")
+"$OUT/bin/dexmond" --iface "$iface" --config "$root/host/config/deepsea_arm.yaml" --lcm-url "$url" \
+  2> "$out/dexmond.err" &
+daemon=$!
+pids+=("$daemon")
+for _ in $(seq 1200); do [ -e "$out/.ready" ] && break; sleep 0.1; done
+if [ ! -e "$out/.ready" ]; then
+  say "dexmond's STATUS never reached the live view"
+  tail -n 5 "$out/dexmond.err" >&2
+  echo 1 > "$out/rc"
+  exit 1
+fi
+echo
+say "replaying $(basename "$log") on $iface at x$speed ($(awk -v d="$duration" -v s="$speed" 'BEGIN { printf "%.0f", d / s }') s)"
+start=$(date +%s.%N)
+rc=0
+"$root/vcan_scripts/replay.sh" "$log" "$iface" || rc=$?
+end=$(date +%s.%N)
+printf 'start %s\nend %s\nspeed %s\nduration_s %s\n' "$start" "$end" "$speed" "$duration" > "$out/replay.txt"
+sleep 2  # the off-delays, a last STATUS
+# dexmond and the logger may still be working off a backlog on a busy machine.
+for _ in $(seq 240); do
+  a=$(awk '{ print $14 + $15 }' "/proc/$daemon/stat"); sleep 0.5; b=$(awk '{ print $14 + $15 }' "/proc/$daemon/stat")
+  (((b - a) * 20 <= $(getconf CLK_TCK))) && break
+done
+drc=0
+stop "$daemon" TERM || drc=$?
+stop "$agent" TERM || true
+sleep 1
+stop "$view" TERM || true
+sleep 1
+stop "$logger" INT || true
+pids=()
+echo
+say "canplayer exit $rc, replay $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s; $(tail -n 1 "$out/dexmond.err")"
+((rc == 0 && drc == 0)) && echo 0 > "$out/rc" || echo 1 > "$out/rc"
+((rc == 0 && drc == 0))

@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""make demo's live terminal view: subscribes to dexmond's LCM channels and keeps one status
+line up to date (replay progress, pressure, depth, viscosity, I_mean, validity, active
+alarms); every alarm state change is printed on a line of its own above it.
+
+usage: live_view.py [--url URL] [--prefix DEXMON_] [--duration-s S] [--speed X]
+                    [--ready-file F] [--plain]
+  --duration-s / --speed: the recording's length and the replay speed, for the progress.
+  --ready-file: written once dexmond's first STATUS arrived (the chain is up).
+  --plain: a new line every 2 s instead of a refreshing one (for logs, not terminals).
+Stops on SIGTERM/SIGINT with a one-line summary.
+"""
+import argparse
+import os
+import signal
+import sys
+import time
+
+import lcm
+from dexmon import alarm_t, dexterity_t, monitor_status_t
+
+STATE = {0: "NORMAL", 1: "UNACKED", 2: "ACKED", 3: "RTN_UNACKED"}
+SEVERITY = {0: "NONE", 1: "ADVISORY", 2: "WARNING", 3: "CRITICAL"}
+REASONS = [(dexterity_t.INVALID_JOINT_STALE, "joint stale"), (dexterity_t.INVALID_ENCODER_FAULT, "encoder"),
+           (dexterity_t.INVALID_PRESSURE_STALE, "pressure stale"), (dexterity_t.INVALID_PRESSURE_FAULT, "pressure fault"),
+           (dexterity_t.INVALID_PARTIAL_SET, "partial"), (dexterity_t.INVALID_OUT_OF_LIMITS, "limits"),
+           (dexterity_t.INVALID_NODE_LOST, "node lost"), (dexterity_t.INVALID_NO_DATA, "no data")]
+
+
+class View:
+    def __init__(self, args):
+        self.a = args
+        self.dex = None
+        self.status = None
+        self.t0 = None
+        self.alarms = {}   # (code, instance) -> alarm_t, non-NORMAL only
+        self.seen = set()  # alarm seq already printed
+        self.n_dex = 0
+        self.n_valid = 0
+        self.last_plain = 0.0
+        self.line_open = False
+
+    def rec_s(self, utime):
+        return (utime - self.t0) / 1e6 * self.a.speed if self.t0 is not None else 0.0
+
+    def on_dex(self, _ch, data):
+        d = dexterity_t.decode(data)
+        if self.t0 is None:
+            self.t0 = d.utime
+        self.dex = d
+
+    def on_status(self, _ch, data):
+        s = monitor_status_t.decode(data)
+        if self.status is None and self.a.ready_file:
+            with open(self.a.ready_file, "w") as f:
+                f.write(s.source + "\n")
+        self.status = s
+
+    def on_alarm(self, _ch, data):
+        a = alarm_t.decode(data)
+        key = (a.code, a.instance)
+        if a.state == alarm_t.STATE_NORMAL:
+            self.alarms.pop(key, None)
+        else:
+            self.alarms[key] = a
+        if a.seq in self.seen:
+            return
+        self.seen.add(a.seq)
+        t = f"{self.rec_s(a.utime):6.1f} s" if self.t0 is not None else "   -   "
+        self.emit(f"{t}  ALARM {SEVERITY.get(a.severity, '?'):8s} {STATE.get(a.state, '?'):11s} {a.text}")
+
+    def emit(self, text):
+        if self.line_open:
+            sys.stdout.write("\r\033[K")
+            self.line_open = False
+        sys.stdout.write(text + "\n")
+        sys.stdout.flush()
+
+    def line(self):
+        d, s = self.dex, self.status
+        if d is None:
+            return "waiting for dexmond ..." if s is None else f"dexmond up ({s.source}), waiting for frames ..."
+        t = self.rec_s(d.utime)
+        prog = f"{min(100.0, 100.0 * t / self.a.duration_s):5.1f}% {t:6.1f}/{self.a.duration_s:.0f} s" \
+            if self.a.duration_s else f"{t:6.1f} s"
+        why = ",".join(n for b, n in REASONS if d.invalid_reasons & b)
+        val = "valid" if d.valid else f"INVALID ({why})"
+        al = " ".join(f"{a.name}#{a.instance}:{SEVERITY.get(a.severity, '?')[0]}/{STATE.get(a.state, '?')}"
+                      for _, a in sorted(self.alarms.items())) or "no alarm"
+        return (f"[{prog}] p {d.pressure_mpa:7.2f} MPa  depth {d.depth_m:6.0f} m  nu {d.viscosity_cst:7.1f} cSt"
+                f"  I_mean {d.i_mean_m:.3f} m  {val}  | {al}")
+
+    def draw(self, force=False):
+        text = self.line()
+        if self.a.plain:
+            now = time.monotonic()
+            if force or now - self.last_plain >= 2.0:
+                self.last_plain = now
+                sys.stdout.write(text + "\n")
+        else:
+            cols = 200
+            try:
+                cols = os.get_terminal_size().columns
+            except OSError:
+                pass
+            sys.stdout.write("\r\033[K" + text[: max(cols - 1, 40)])
+            self.line_open = True
+        sys.stdout.flush()
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--url", default=os.environ.get("LCM_DEFAULT_URL", ""))
+    ap.add_argument("--prefix", default="DEXMON_")
+    ap.add_argument("--duration-s", type=float, default=0.0)
+    ap.add_argument("--speed", type=float, default=1.0)
+    ap.add_argument("--ready-file")
+    ap.add_argument("--plain", action="store_true")
+    args = ap.parse_args()
+    lc = lcm.LCM(args.url) if args.url else lcm.LCM()
+    view = View(args)
+    # Only the newest DEXTERITY matters here: a one-message queue keeps Python's share small.
+    lc.subscribe(args.prefix + "DEXTERITY", view.on_dex).set_queue_capacity(1)
+    lc.subscribe(args.prefix + "STATUS", view.on_status)
+    lc.subscribe(args.prefix + "ALARM", view.on_alarm)
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    next_draw = 0.0
+    while not stop:
+        # Every dexmond message reaches this socket (one multicast group); drain them for at
+        # most 0.2 s, then redraw: the line stays current even when the CPU is short.
+        end = time.monotonic() + 0.2
+        try:
+            while time.monotonic() < end and lc.handle_timeout(50) > 0:
+                pass
+        except InterruptedError:
+            pass
+        now = time.monotonic()
+        if now >= next_draw:
+            view.draw()
+            next_draw = now + 0.25
+    view.draw(force=True)
+    s = view.status
+    active = ", ".join(f"{a.name}#{a.instance} {STATE[a.state]}" for a in view.alarms.values()) or "none"
+    view.emit("")
+    if s is not None:
+        print(f"live view: {s.frames_total} frames, {s.sample_sets} sample sets ({s.sample_sets_partial} partial), "
+              f"{s.evaluations} evaluations; alarms not NORMAL at the end: {active}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
