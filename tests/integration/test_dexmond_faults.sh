@@ -33,9 +33,7 @@ if ! dxm_start faults "$cfg" "$url" --iface "$iface"; then
   exit 1
 fi
 tx0=$(tx_packets)
-t0=$(date +%s.%N)
-tap_check "faults: canplayer replays the $nframes frames" "$DXM_ROOT/vcan_scripts/replay.sh" "$log" "$iface"
-echo "# faults: replay took $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') s"
+dxm_replay faults "$log" "$iface"
 tx1=$(tx_packets)
 tap_is "faults: vcan0 TX packets grew by the replayed frames only" "$((tx1 - tx0))" "$nframes"
 alive=0

@@ -21,27 +21,27 @@ cut_log() {  # FROM_S TO_S: the frames FROM_S..TO_S after the first
 }
 cut_log 0 9 > "$T/a.log"
 cut_log 6 9 > "$T/b.log"
-now_us() { date +%s%6N; }
+wall_us() { date +%s%6N; }
 
 if ! dxm_start link "$cfg" "$url" --iface "$iface"; then
   tap_not_ok "link: dexmond and lcm-logger start" "$(tail -n 3 "$T/link.err" "$T/link.logger")"
   tap_done
   exit 1
 fi
-bg_start "$DXM_ROOT/vcan_scripts/replay.sh" "$T/a.log" "$iface" > "$T/play_a.out" 2>&1
+bg_start "${PIN_TX[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" "$T/a.log" "$iface" > "$T/play_a.out" 2>&1
 play=$BG_PID
 sleep 3
-echo "down_us $(now_us)" > "$T/events"
+echo "down_us $(wall_us)" > "$T/events"
 ip link set dev "$iface" down
 sleep 3
-echo "up_us $(now_us)" >> "$T/events"
+echo "up_us $(wall_us)" >> "$T/events"
 ip link set dev "$iface" up
 rc=0
 wait_for_exit 15 "$play" || true
 wait "$play" 2> /dev/null || rc=$?
 echo "# link: canplayer across the down: exit $rc ($(tail -n 1 "$T/play_a.out"))"
 sleep 1
-tap_check "link: canplayer replays again after up" "$DXM_ROOT/vcan_scripts/replay.sh" "$T/b.log" "$iface"
+dxm_replay "link: after up" "$T/b.log" "$iface"
 sleep 1.5
 alive=0
 kill -0 "$DAEMON_PID" 2> /dev/null && alive=1

@@ -45,10 +45,7 @@ for name in tank_hydraulic_22 tank_hydraulic_10 tank_synthetic; do
     continue
   fi
   nframes=$(grep -c '^(' "$log")
-  t0=$(date +%s.%N)
-  tap_check "$name: canplayer replays the $nframes frames" "$DXM_ROOT/vcan_scripts/replay.sh" "$log" "$iface"
-  t1=$(date +%s.%N)
-  echo "# $name: replay took $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s"
+  dxm_replay "$name" "$log" "$iface"
   sleep 1.5  # a final STATUS and any off-delay still running
   dxm_stop "$name"
   tap_is "$name: dexmond stops cleanly on SIGTERM" "$DAEMON_RC" 0

@@ -2,11 +2,26 @@
 # tests/integration/lib.sh: a private LCM URL, a YAML copy, starting dexmond + lcm-logger,
 # and waiting until a busy process has worked off its backlog. Source after lib.sh.
 
+# Inside the micro-VM only (a loaded TCG guest lags): let socket buffers grow to 16 MiB, so
+# a busy lcm-logger falls behind instead of dropping, and raise the CPU backlog the CAN
+# loopback goes through (netif_rx; 1000 frames by default), as test_replay_recordings.sh does.
+if [ "${DEXMON_VM:-}" = 1 ]; then
+  echo 16777216 > /proc/sys/net/core/rmem_max
+  (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
+fi
+# Frames dropped at the CPU backlogs so far (/proc/net/softnet_stat column 2, hex, a row a CPU).
+backlog_drops() {
+  local n=0 processed dropped rest
+  while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
+  echo "$n"
+}
+# canplayer on CPU 0 (the loopback's softirq runs there too), dexmond on CPU 1, when there are two.
+PIN_TX=() PIN_RX=()
+if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1); fi
+
 # A udpm URL on a port of its own (nothing else in the run publishes there), with a socket
-# buffer that holds seconds of dexmond's traffic, so a busy VM delays the logger instead of
-# making it drop. Inside the VM the kernel's cap is raised to match.
+# buffer that holds seconds of dexmond's traffic.
 dxm_lcm_url() {  # [port offset]
-  [ "${DEXMON_VM:-}" != 1 ] || echo 16777216 > /proc/sys/net/core/rmem_max
   echo "udpm://239.255.76.67:$((7720 + ${1:-0} + $$ % 40))?ttl=0&recv_buf_size=8388608"
 }
 
@@ -54,9 +69,22 @@ dxm_start() {
   shift 3
   bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
   LOGGER_PID=$BG_PID
-  bg_start "$DXM_OUT/bin/dexmond" --config "$cfg" --lcm-url "$url" "$@" 2> "$T/$name.err"
+  bg_start "${PIN_RX[@]}" "$DXM_OUT/bin/dexmond" --config "$cfg" --lcm-url "$url" "$@" 2> "$T/$name.err"
   DAEMON_PID=$BG_PID
   wait_for 90 grep -qa DEXMON_STATUS "$T/$name.lcmlog"
+}
+
+# dxm_replay NAME LOG IFACE: canplayer (pinned) as a TAP check, with its duration and the
+# frames the CPU backlogs dropped meanwhile as comments.
+dxm_replay() {
+  local name=$1 log=$2 iface=$3 n t0 d0
+  n=$(grep -c '^(' "$log")
+  d0=$(backlog_drops)
+  t0=$(date +%s.%N)
+  tap_check "$name: canplayer replays the $n frames" "${PIN_TX[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" "$log" "$iface"
+  echo "# $name: replay took $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') s" \
+       "(recording $(awk -F'[(.)]' 'NR == 1 { a = $2 + $3 / 1e6 } END { printf "%.1f", $2 + $3 / 1e6 - a }' "$log") s)," \
+       "$(($(backlog_drops) - d0)) frames dropped at the CPU backlogs"
 }
 
 # dxm_stop NAME: let dexmond and the logger drain, stop dexmond (TERM, its exit status in
