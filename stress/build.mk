@@ -44,3 +44,11 @@ soak: $(SOAK_LOG) $(DEXMOND) $(DEXMON_CLI) $(PROBE_LIB)
 	$(PYTHON) stress/soak.py --dexmond $(DEXMOND) --dexmon $(DEXMON_CLI) --probe $(PROBE_LIB) \
 	  --log $(SOAK_LOG) --expected $(STRESS_OUT)/soak.expected --scenario $(SOAK_SCENARIO) \
 	  --lcm-url '$(LCM_URL)' --out-dir $(STRESS_OUT)
+
+# --- make saturate -----------------------------------------------------------------------------
+# One boot of the CAN micro-VM; runs: the simulator alone at 2 kHz, dexmond at 2 kHz with LCM
+# udpm (the checked run) and memq (no publish cost), dexmond at 500 Hz (the protocol's rate).
+SATURATE_RUNS ?= 2000:-,2000:udpm,2000:memq,500:udpm
+.PHONY: saturate
+saturate: $(SIM_BIN) $(DEXMOND) $(PROBE_LIB) $(LINE_STAMP) vm
+	$(PYTHON) stress/saturate.py --sim $(SIM_BIN) --runs '$(SATURATE_RUNS)' --out-dir $(STRESS_OUT)
