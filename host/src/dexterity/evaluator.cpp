@@ -85,8 +85,17 @@ void stage_kinematics(const ArmModel& m, const Vec6& q, Workspace& ws, EvalResul
   for (int k = 0; k < kJoints; ++k) {
     const Mat3 Rj = Rp * m.joint_R[k];
     ws.o_m[k] = pp + Rp * m.joint_p_m[k];
-    ws.z[k] = Rj * m.axis[k];
-    ws.R[k] = Rj * Eigen::AngleAxisd(q[k], m.axis[k]).toRotationMatrix();
+    const Vec3& ax = m.axis[k];
+    if (ax.x() == 0 && ax.y() == 0) {  // axis +-z (the usual case): turn two columns
+      const double c = std::cos(q[k]), s = ax.z() > 0 ? std::sin(q[k]) : -std::sin(q[k]);
+      ws.R[k].col(0) = c * Rj.col(0) + s * Rj.col(1);
+      ws.R[k].col(1) = c * Rj.col(1) - s * Rj.col(0);
+      ws.R[k].col(2) = Rj.col(2);
+      ws.z[k] = ax.z() * Rj.col(2);
+    } else {
+      ws.R[k] = Rj * Eigen::AngleAxisd(q[k], ax).toRotationMatrix();
+      ws.z[k] = Rj * ax;
+    }
     ws.S[k].head<3>() = ws.z[k];
     ws.S[k].tail<3>() = ws.o_m[k].cross(ws.z[k]);
     // Spatial inertia at the world origin.
@@ -128,7 +137,21 @@ void stage_crba(const ArmModel&, Workspace& ws, EvalResult& r) noexcept {
     const Vec6 F = Ic * ws.S[k];
     for (int j = 0; j <= k; ++j) r.M(j, k) = r.M(k, j) = ws.S[j].dot(F);
   }
-  ws.llt.compute(r.M);
+  // Cholesky M = L L^T, unrolled for 6x6 (M is symmetric positive definite: every body has
+  // mass, checked at load).
+  Mat6& L = ws.L;
+  for (int j = 0; j < kJoints; ++j) {
+    double d = r.M(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    const double ljj = std::sqrt(d);
+    L(j, j) = ljj;
+    ws.L_inv_diag[j] = 1.0 / ljj;
+    for (int i = j + 1; i < kJoints; ++i) {
+      double v = r.M(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v * ws.L_inv_diag[j];
+    }
+  }
 }
 
 void stage_rnea_bias(const ArmModel&, Workspace& ws, EvalResult& r) noexcept {
@@ -217,7 +240,21 @@ void stage_bounds(const EvalParams& p, const Vec6& qd, EvalResult& r) noexcept {
 }
 
 void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept {
-  ws.X = ws.llt.solve(r.J_v.transpose());  // M^-1 J_v^T; K = X^T diag(tau_mod)
+  // X = M^-1 J_v^T by forward (L) and back (L^T) substitution; K = X^T diag(tau_mod).
+  const Mat6& L = ws.L;
+  Eigen::Matrix<double, 6, 3>& X = ws.X;
+  for (int c = 0; c < 3; ++c) {
+    for (int i = 0; i < kJoints; ++i) {
+      double v = r.J_v(c, i);
+      for (int k = 0; k < i; ++k) v -= L(i, k) * X(k, c);
+      X(i, c) = v * ws.L_inv_diag[i];
+    }
+    for (int i = kJoints - 1; i >= 0; --i) {
+      double v = X(i, c);
+      for (int k = i + 1; k < kJoints; ++k) v -= L(k, i) * X(k, c);
+      X(i, c) = v * ws.L_inv_diag[i];
+    }
+  }
   const Eigen::Matrix<double, 6, 3> DX = r.tau_mod_nm.asDiagonal() * ws.X;
   const Mat3 S = DX.transpose() * DX;    // K K^T
   Eigen::SelfAdjointEigenSolver<Mat3> es(S);

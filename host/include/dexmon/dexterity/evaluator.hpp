@@ -6,7 +6,6 @@
 // its stages, in order, each over (model, params, workspace) so they can be timed apart.
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/Core>
 #include <cstdint>
@@ -101,7 +100,8 @@ struct Workspace {
   std::array<Vec6, kJoints> v;      // body spatial velocities (angular; linear at origin)
   std::array<Vec6, kJoints> a;      // spatial accelerations with qdd
   std::array<Vec6, kJoints> a_b;    // spatial accelerations with qdd = 0 (bias)
-  Eigen::LLT<Mat6> llt;
+  Mat6 L;                           // Cholesky factor of M (lower), M = L L^T
+  Vec6 L_inv_diag;                  // 1 / L(i, i)
   Eigen::Matrix<double, 6, 3> X;    // M^-1 J_v^T
 };
 
@@ -109,7 +109,7 @@ struct Workspace {
 void stage_kinematics(const ArmModel& m, const Vec6& q_rad, Workspace& ws, EvalResult& r) noexcept;
 void stage_velocities(const ArmModel& m, const Vec6& qd, const Vec6& qdd, Workspace& ws,
                       EvalResult& r) noexcept;   // spatial v, a; J_v-dot qd
-void stage_crba(const ArmModel& m, Workspace& ws, EvalResult& r) noexcept;   // M, its LLT
+void stage_crba(const ArmModel& m, Workspace& ws, EvalResult& r) noexcept;   // M, its Cholesky factor
 void stage_rnea_bias(const ArmModel& m, Workspace& ws, EvalResult& r) noexcept;  // N qd
 void stage_gravity_buoyancy(const ArmModel& m, const EvalParams& p, Workspace& ws,
                             EvalResult& r) noexcept;  // g, O
