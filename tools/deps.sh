@@ -19,6 +19,7 @@ APT_PKGS=(
   valgrind                                             # heap and instruction counts in bench/soak
   python3-venv python3-dev                             # build/venv
   xvfb                                                 # lcm-spy screenshot without a display
+  xdotool imagemagick                                  # demo/spy_screenshot.sh: open lcm-spy rows, import
 )
 
 missing=()
