@@ -52,3 +52,14 @@ SATURATE_RUNS ?= 2000:-,2000:udpm,2000:memq,500:udpm
 .PHONY: saturate
 saturate: $(SIM_BIN) $(DEXMOND) $(PROBE_LIB) $(LINE_STAMP) vm
 	$(PYTHON) stress/saturate.py --sim $(SIM_BIN) --runs '$(SATURATE_RUNS)' --out-dir $(STRESS_OUT)
+
+# --- make bench: rows after dexmon_bench (bench/build.mk runs $(BENCH_AFTER) last) -------------
+# Replay throughput of dexmond vs the Python pipeline and cantools decode on a 30-s excerpt of
+# tests/data/tank_hydraulic_22.log.gz, latency in the VM next to candump's; one summary table
+# in build/bench/summary.md and between the stress-bench markers of bench/README.md.
+ifneq ($(SAN),1)
+bench: $(DEXMOND) $(DEXMON_CLI) $(SIM_BIN) $(PROBE_LIB) $(LINE_STAMP) vm
+BENCH_AFTER = $(PYTHON) stress/bench_stress.py --dexmond $(DEXMOND) --dexmon $(DEXMON_CLI) \
+  --sim $(SIM_BIN) --python $(PYTHON) --bench-dir $(BUILD)/bench --lcm-url '$(LCM_URL)' \
+  --readme bench/README.md
+endif

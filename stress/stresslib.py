@@ -198,3 +198,17 @@ def loadavg():
 def children_cpu_s():
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
     return r.ru_utime + r.ru_stime
+
+
+def update_readme_section(path, name, text):
+    """Replace what stands between '<!-- NAME:begin -->' and '<!-- NAME:end -->' in path;
+    if the markers are missing, append a section with them at the end of the file."""
+    b, e = f"<!-- {name}:begin -->\n", f"<!-- {name}:end -->"
+    s = open(path).read()
+    i, j = s.find(b), s.find(e)
+    if i < 0 or j < i:
+        s = s.rstrip("\n") + "\n\n" + b + e + "\n"
+        i, j = s.find(b), s.find(e)
+    s = s[:i + len(b)] + text.rstrip("\n") + "\n" + s[j:]
+    with open(path, "w") as f:
+        f.write(s)
