@@ -26,10 +26,12 @@ TEST_DEPS += $(BENCH_BIN)
 
 .PHONY: bench
 # First instructions per call under callgrind (independent of the machine's load), then the
-# timed run, which reads them into its table.
+# timed run, which reads them into its table; then what other modules add (BENCH_AFTER:
+# stress/build.mk's replay and latency rows and the one summary table).
 bench: $(BENCH_BIN)
 	@mkdir -p $(BENCH_OUT) && rm -f $(BENCH_OUT)/callgrind.out*
 	valgrind --tool=callgrind --callgrind-out-file=$(BENCH_OUT)/callgrind.out -q \
 	  $(BENCH_BIN) --instr-run --calls 2000
 	$(TASKSET) $(BENCH_BIN) --instr-from $(BENCH_OUT)/callgrind.out \
 	  --out $(BENCH_OUT)/bench.md --readme bench/README.md
+	$(BENCH_AFTER)
