@@ -17,6 +17,9 @@ TASKSET    := $(if $(shell command -v taskset 2>/dev/null),taskset -c $(shell ec
 
 # -DNDEBUG: Pinocchio as released (its debug asserts run model.check(data) on every call: 2x).
 $(call obj,bench/pin_ref.cpp): CPPFLAGS += -isystem $(PIN_PREFIX)/include $(PIN_DEFS) -DNDEBUG
+# Not instrumented under SAN=1: with -fsanitize=address Eigen switches to its handmade aligned
+# malloc, and freeing the library's (plain-malloc) pinocchio::Data buffers would then overflow.
+$(call obj,bench/pin_ref.cpp): SANFLAGS :=
 $(call obj,bench/dexmon_bench.cpp): CPPFLAGS += -DDEXMON_CONFIG_DEFAULT='"$(DEXMON_CONFIG_DEFAULT)"'
 $(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(DEXMON_MODEL_LIB)
 	@mkdir -p $(@D)
