@@ -180,6 +180,8 @@ def main():
     ap.add_argument("--timeout-s", type=int, default=540)
     ap.add_argument("--out-dir", default=os.path.join(sl.ROOT, "build/stress"))
     ap.add_argument("--name", default="saturate", help="output files OUT_DIR/NAME.{md,json,vm.log}")
+    ap.add_argument("--readme", default=os.path.join(sl.ROOT, "bench/README.md"),
+                    help="put the figures between its stress-saturate markers ('' = no)")
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
     runs, meta = [], []
@@ -214,6 +216,8 @@ def main():
     text = "\n".join(lines) + "\n"
     print(text)
     open(os.path.join(args.out_dir, f"{args.name}.md"), "w").write(text)
+    if args.readme:
+        sl.update_readme_section(args.readme, "stress-saturate", text.replace("# make saturate", "`make saturate`", 1))
     json.dump(dict(rows=rows, vm_rc=rc, loadavg_start=load0, duration_s=args.duration_s),
               open(os.path.join(args.out_dir, f"{args.name}.json"), "w"), indent=1)
     hz, lcm = args.check.split(":")

@@ -119,6 +119,8 @@ def main():
                     help="noise on I_mean near a threshold delays an on-delay by up to ~2 s")
     ap.add_argument("--cycle-s", type=float, default=600.0)
     ap.add_argument("--out-dir", default=os.path.join(sl.ROOT, "build/stress"))
+    ap.add_argument("--readme", default=os.path.join(sl.ROOT, "bench/README.md"),
+                    help="put the figures between its stress-soak markers ('' = no)")
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
 
@@ -249,6 +251,8 @@ def report(args, checks, fig, _):
     print(text)
     with open(os.path.join(args.out_dir, "soak.md"), "w") as f:
         f.write(text)
+    if args.readme and fig:
+        sl.update_readme_section(args.readme, "stress-soak", text.replace("# make soak", "`make soak`", 1))
     with open(os.path.join(args.out_dir, "soak.json"), "w") as f:
         json.dump(dict(figures=fig, checks=[dict(name=n, ok=o, detail=d) for n, o, d in checks]), f, indent=1)
     return 1 if failed else 0

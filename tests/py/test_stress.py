@@ -1,0 +1,124 @@
+"""The stress tools (stress/README.md) on small inputs, so that `make test` keeps them honest:
+the LD_PRELOAD probe against dexmond's own stderr and faults.expected (and zero heap
+allocations per frame after warm-up on a real recording), dxm_line_stamp against lines with
+known timestamps, the Python pipeline against `dexmon eval`, and the scenario helpers by hand."""
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+OUT = os.path.join(ROOT, os.environ.get("OUT", "build/default"))
+sys.path.insert(0, os.path.join(ROOT, "stress"))
+import stresslib as sl  # noqa: E402
+
+PROBE = os.path.join(OUT, "lib", "libdxm_probe.so")
+DEXMOND = os.path.join(OUT, "bin", "dexmond")
+DEXMON = os.path.join(OUT, "bin", "dexmon")
+STAMP = os.path.join(OUT, "bin", "dxm_line_stamp")
+DATA = os.path.join(ROOT, "tests", "data")
+SAN = os.environ.get("SAN") == "1"
+
+
+@pytest.fixture(scope="module")
+def faults_probe(tmp_path_factory):
+    if SAN:
+        pytest.skip("SAN=1: the probe is an LD_PRELOAD malloc interposer, ASan owns malloc")
+    d = tmp_path_factory.mktemp("probe")
+    out = d / "probe.txt"
+    env = dict(os.environ, DXM_PROBE_OUT=str(out), LD_PRELOAD=PROBE)
+    p = subprocess.run([DEXMOND, "--replay", os.path.join(DATA, "faults.log.gz"), "--fast", "--exit-at-end",
+                        "--lcm-url", "memq://"], env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    return sl.read_probe(str(out)), p.stderr
+
+
+def test_stress_probe_status_matches_expected(faults_probe):
+    """The probe's last STATUS line carries the counts faults.expected says were sent."""
+    pr, err = faults_probe
+    exp = sl.read_expected(os.path.join(DATA, "faults.expected"))
+    fin = pr["status"][-1]
+    assert fin["frames_total"] == exp["frames"] == 221167
+    m = re.search(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations", err)
+    assert (fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"]) == tuple(map(int, m.groups()))
+    # 60 s of data (last frame at 59.99 s): a STATUS at 1..59 s and the final one
+    assert len(pr["status"]) == 60 and pr["status"][0]["utime"] == 1765000001000059
+    assert fin["wrong_crc"] == 5 + 3 + 2 and fin["repeated"] == 3 + 2 + 1
+
+
+def test_stress_probe_alarms_match_stderr(faults_probe):
+    """Every state change dexmond logs on stderr is one ALARM with a new seq in the probe."""
+    pr, err = faults_probe
+    logged = re.findall(r"alarm \w+ \[(\w+)\] (\w+)(?: #(\d+))?", err)
+    seen = sl.alarm_transitions(pr["alarm"])
+    names = {0: "NORMAL", 1: "UNACKED", 2: "ACKED", 3: "RTN_UNACKED"}
+    got = [(names[a["state"]], a["name"], str(a["instance"]) if a["instance"] >= 0 else "") for a in seen]
+    assert got == [(s, n, i) for s, n, i in logged] and len(got) > 10
+
+
+def test_stress_probe_no_heap_after_warmup(faults_probe):
+    """Zero allocations per frame after the first 10 s of a recording with every fault kind
+    (LCM memq://: no network thread); all of them happen before, none per frame later."""
+    pr, _ = faults_probe
+    st = pr["status"]
+    w = st[9]
+    assert st[-1]["frames_total"] - w["frames_total"] > 150000
+    assert st[-1]["allocs"] - w["allocs"] == 0, [s["allocs"] for s in st]
+    assert w["allocs"] > 100  # the probe does count (start-up: YAML, URDF, LCM)
+    assert max(s["rss_kb"] for s in st[9:]) - min(s["rss_kb"] for s in st[9:]) <= 64
+
+
+def test_stress_line_stamp_known_delays():
+    """Lines stamped 5 ms in the past read as ~5 ms late; non-frame lines are counted apart."""
+    now = time.time()
+    lines = [f"({now - 0.005 + k * 1e-6:.6f}) vcan0 181#0000000000000000" for k in range(100)]
+    lines.insert(50, "DROPCOUNT: dropped 1 CAN frame on 'vcan0' socket (total drops 1)")
+    p = subprocess.run([STAMP], input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=30)
+    assert p.returncode == 0, p.stderr
+    kv = sl.parse_kv_line("s " + p.stdout.strip())[1]
+    assert kv["lines"] == 100 and kv["malformed"] == 1 and "DROPCOUNT" in p.stderr
+    assert 4900 <= kv["p50_us"] <= 5000 + 2_000_000  # at least the 5 ms; a loaded machine adds
+    assert kv["p50_us"] <= kv["p99_us"] <= kv["max_us"] + 1
+
+
+def test_stress_pressure_profile_helpers():
+    """Piecewise-linear profile held at the ends, crossings both ways (by hand)."""
+    prof = [(0, 0.01), (90, 0.01), (120, 45), (200, 45), (260, 85)]
+    assert sl.pressure_at(prof, -5) == 0.01 and sl.pressure_at(prof, 300) == 85
+    assert sl.pressure_at(prof, 105) == pytest.approx(0.01 + (45 - 0.01) / 2)
+    assert sl.crossings(prof, 65, rising=True) == [pytest.approx(200 + 60 * 20 / 40)]
+    assert sl.crossings(prof, 65, rising=False) == []
+    assert sl.crossings(list(reversed([(t, p) for t, p in [(0, 85), (60, 45)]])), 65, rising=False) == []
+    al = sl.yaml_alarms(os.path.join(ROOT, "host/config/deepsea_arm.yaml"))
+    assert al["DEPTH_RATING"]["threshold_mpa"] == 110 and al["DEXTERITY_LOW"]["on_delay_s"] == 0.2
+
+
+def test_stress_python_pipeline_matches_dexmon_eval(tmp_path):
+    """The pipeline `make bench` times computes the I_mean `dexmon eval` gives on the same
+    inputs (first 2 s of the tank recording: rest at 0.01 MPa, q_typ)."""
+    import gzip
+    import json
+    log = tmp_path / "head.log"
+    with gzip.open(os.path.join(DATA, "tank_hydraulic_22.log.gz"), "rt") as f, open(log, "w") as g:
+        for k, line in enumerate(f):
+            if k >= 7720:
+                break
+            g.write(line)
+    npz = tmp_path / "s.npz"
+    p = subprocess.run([sys.executable, os.path.join(ROOT, "stress/python_pipeline.py"), str(log),
+                        "--samples", str(npz)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    d = np.load(npz)
+    assert len(d["i_mean_m"]) > 900
+    fmt = lambda v: ",".join(repr(float(x)) for x in v)  # noqa: E731
+    for k in (100, 500, len(d["i_mean_m"]) - 1):
+        j = json.loads(subprocess.run(
+            [DEXMON, "eval", "--json", "--q", fmt(np.degrees(d["q_rad"][k])), "--qd", fmt(d["qd_rad_s"][k]),
+             "--qdd", fmt(d["qdd_rad_s2"][k]), "--pressure-mpa", repr(float(d["pressure_pa"][k]) / 1e6)],
+            check=True, capture_output=True, text=True).stdout)
+        assert d["i_mean_m"][k] == pytest.approx(j["i_mean_m"], rel=1e-9)
+    assert float(np.median(d["i_mean_m"])) == pytest.approx(0.4816, abs=0.001)  # MODEL.md §7
