@@ -46,13 +46,29 @@ tap_done() {
   ((TAP_FAILED == 0))
 }
 
+# now_us: wall time in microseconds, no fork (bash 5 EPOCHREALTIME). _us VAR SECONDS: "1.5" -> 1500000.
+now_us() { printf -v "$1" '%s' "${EPOCHREALTIME/./}"; }
+_us() {
+  local _s=${2%%.*} _f=000000
+  [[ $2 == *.* ]] && _f=${2#*.}000000
+  printf -v "$1" '%d' $((10#${_s:-0} * 1000000 + 10#${_f:0:6}))
+}
+# nap SECONDS: sleep without a fork (read -t on a FIFO nobody writes).
+mkfifo "$T/.nap"
+exec {_NAP_FD}<> "$T/.nap"
+nap() { read -r -t "$1" -u "$_NAP_FD" _ || true; }
+
 # wait_for SECONDS CMD...: poll CMD every 50 ms until it succeeds; 1 on timeout.
 wait_for() {
-  local end=$(($(date +%s%N) + $(awk -v s="$1" 'BEGIN { printf "%d", s * 1e9 }')))
+  local _end _now
+  _us _end "$1"
+  now_us _now
+  _end=$((_end + _now))
   shift
   until "$@" > /dev/null 2>&1; do
-    (($(date +%s%N) < end)) || return 1
-    sleep 0.05
+    now_us _now
+    ((_now < _end)) || return 1
+    nap 0.05
   done
 }
 # wait_for_line SECONDS FILE REGEX: until a line of FILE matches REGEX.
@@ -84,8 +100,13 @@ trap _lib_cleanup EXIT
 
 # can_receivers IFACE: sockets with the match-all filter on IFACE (candump, can_rx_check...),
 # one line each in /proc/net/can/rcvlist_all. wait_can_receivers SECONDS IFACE N: until >= N.
-can_receivers() { awk -v d="$1" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
-_can_receivers_ge() { (($(can_receivers "$1") >= $2)); }
+_can_receivers_count() {  # VAR IFACE, without forking
+  local _dev _rest _n=0
+  while read -r _dev _rest; do [ "$_dev" = "$2" ] && _n=$((_n + 1)); done < /proc/net/can/rcvlist_all
+  printf -v "$1" '%d' "$_n"
+}
+can_receivers() { local n; _can_receivers_count n "$1"; echo "$n"; }
+_can_receivers_ge() { local n; _can_receivers_count n "$1"; ((n >= $2)); }
 wait_can_receivers() { wait_for "$1" _can_receivers_ge "$2" "$3"; }
 
 # require_iface IFACE: the test cannot run without it (prints not ok, exits 1).

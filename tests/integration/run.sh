@@ -36,6 +36,7 @@ run_here() {
     any=1
     echo "# $name"
     out=$(mktemp)
+    local t0=$SECONDS
     set +e
     timeout -k 5 "${DEXMON_ITEST_TIMEOUT:-300}" bash "$t" "$iface" < /dev/null 2>&1 | tee "$out"
     rc=${PIPESTATUS[0]}
@@ -43,6 +44,7 @@ run_here() {
     nfail=$(grep -c '^not ok' "$out" || true)
     ntap=$(grep -cE '^(not )?ok\b' "$out" || true)
     rm -f "$out"
+    echo "# $name: exit $rc after $((SECONDS - t0)) s"
     if ((rc == 124)); then
       echo "not ok - $name timed out after ${DEXMON_ITEST_TIMEOUT:-300} s"
     elif ((rc != 0 && nfail == 0)); then

@@ -23,9 +23,9 @@ if wait_for 20 probe_logged && [ -s "$T/test.lcmlog" ]; then
 else
   tap_not_ok "lcm: lcm-logger records a probe on $url" "$(head -n 3 "$T/logger.out")"
 fi
-t0=$(date +%s.%N)
+t0=$EPOCHREALTIME
 tap_check "lcm: lcm_pub_dexterity publishes $n messages" "$pub" -u "$url" -c "$chan" -n "$n" -p 20
-t1=$(date +%s.%N)
+t1=$EPOCHREALTIME
 sleep 0.5  # > flush interval: the last message reaches the file
 rc=0
 bg_stop "$logger" INT || rc=$?

@@ -9,8 +9,6 @@ iface=${1:-vcan0}
 require_iface "$iface"
 require_file "$DXM_TOOLS/can_rx_check"
 
-now_s() { date +%s.%N; }
-
 # start_receivers N TAG: can_rx_check and candump -L, both bound before this returns.
 start_receivers() {
   local n=$1 tag=$2 before
@@ -65,9 +63,9 @@ check_frames() {
 # 1. cansend: standard, full, empty, extended, RTR frames.
 sent=(123#DEADBEEF 7FF#0011223344556677 000# 1ABCDEF0#01 321#R 5A5#A5)
 start_receivers ${#sent[@]} cansend
-t0=$(now_s)
+t0=$EPOCHREALTIME
 for f in "${sent[@]}"; do cansend "$iface" "$f"; done
-t1=$(now_s)
+t1=$EPOCHREALTIME
 check_frames cansend "$t0" "$t1" - "${sent[@]}"
 
 # 2. canplayer through replay.sh: a log recorded on can0 and can1, 10 ms apart, mapped to IFACE.
@@ -80,9 +78,9 @@ cat > "$T/play.log" << 'EOF'
 EOF
 played=(100#01 101#0203 18FF0001#0405060708 102#R 7FF#FFFFFFFFFFFFFFFF)
 start_receivers ${#played[@]} canplayer
-t0=$(now_s)
+t0=$EPOCHREALTIME
 tap_check "canplayer: replay.sh exits 0" "$DXM_ROOT/vcan_scripts/replay.sh" "$T/play.log" "$iface"
-t1=$(now_s)
+t1=$EPOCHREALTIME
 check_frames canplayer "$t0" "$t1" "0 0.01 0.02 0.03 0.04" "${played[@]}"
 
 tap_done

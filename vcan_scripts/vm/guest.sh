@@ -21,6 +21,12 @@ for m in can can-raw can-bcm can-gw vcan vxcan; do
 done
 ip link set lo up multicast on &&
   ip route add 224.0.0.0/4 dev lo || fail "lo multicast setup failed"
+# Emulated CPUs are slow and shared: let a reader that falls behind a burst (canplayer -t)
+# queue ~10^4 frames instead of dropping them (raise per socket with SO_RCVBUF if needed).
+sysctl -qw net.core.rmem_default=8388608 net.core.rmem_max=33554432 \
+  net.core.netdev_max_backlog=10000 || fail "sysctl net.core failed"
+# BLAS worker threads spin on 2 emulated CPUs; one thread is faster here.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 "$root/vcan_scripts/setup_vcan.sh" vcan0 > /dev/null || fail "setup_vcan.sh vcan0 failed"
 cut -d' ' -f1 /proc/uptime > "$share/ready_s"
 

@@ -12,7 +12,8 @@
 # Exit: CMD's status; 124 if the run timed out (--timeout, or DEXMON_VM_TIMEOUT, default 600);
 #   125 if the VM did not boot or set up (reason on stderr as "vm-run: ..." and in F).
 # Inside the VM already (DEXMON_VM=1) it just runs CMD. DEXMON_VM_VERBOSE=1 prints boot times;
-# DEXMON_VM_SMP (2) and DEXMON_VM_MEM_MB (1024) size the guest. KVM is not used (it hangs here).
+# DEXMON_VM_SMP (2) and DEXMON_VM_MEM_MB (1024) size the guest; DEXMON_VM_KARGS adds kernel
+# arguments, DEXMON_VM_QEMU_ARGS QEMU arguments (split on spaces). KVM is not used (it hangs here).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -52,8 +53,15 @@ if [ ! -f "$initrd" ] || [ "$here/init" -nt "$initrd" ] || [ "$here/mkinitramfs.
 fi
 command -v qemu-system-x86_64 > /dev/null || fail "qemu-system-x86_64 not installed"
 
+# Each run holds a lock on its dir while QEMU lives (QEMU inherits the fd). Sweep the dirs
+# of runs killed with -9: older than 10 min and unlocked.
 mkdir -p "$vmdir/runs"
+for d in $(find "$vmdir/runs" -mindepth 1 -maxdepth 1 -name 'run.*' -mmin +10 2> /dev/null); do
+  [ -f "$d/.lock" ] && flock -n "$d/.lock" true && rm -rf "$d"
+done
 run=$(mktemp -d "$vmdir/runs/run.XXXXXX")
+exec {lock_fd}> "$run/.lock"
+flock "$lock_fd"
 share=$run/share
 mkdir -p "$share"
 [[ ! "$share$here" =~ [[:space:]] ]] || fail "paths with spaces are not supported: $share"
@@ -88,14 +96,14 @@ timeout -k 10 "$timeout_s" qemu-system-x86_64 \
   -accel tcg -machine pc -cpu max -smp "${DEXMON_VM_SMP:-2}" -m "${DEXMON_VM_MEM_MB:-1024}" \
   -nodefaults -no-user-config -display none -vga none -monitor none -nic none -no-reboot \
   -kernel "$kdir/vmlinuz" -initrd "$initrd" \
-  -append "console=ttyS0 quiet panic=-1 dexmon_share=$share dexmon_guest=$here/guest.sh" \
+  -append "console=ttyS0 quiet panic=-1 mitigations=off ${DEXMON_VM_KARGS:-} dexmon_share=$share dexmon_guest=$here/guest.sh" \
   -fsdev local,id=r,path=/,security_model=none,readonly=on,multidevs=remap \
   -device virtio-9p-pci,fsdev=r,mount_tag=hostroot \
   -fsdev local,id=s,path="$share",security_model=none,multidevs=remap \
   -device virtio-9p-pci,fsdev=s,mount_tag=share \
   -serial file:"$run/console.log" \
   -chardev pipe,id=out,path="$run/out" -serial chardev:out \
-  -chardev pipe,id=err,path="$run/err" -serial chardev:err &
+  -chardev pipe,id=err,path="$run/err" -serial chardev:err ${DEXMON_VM_QEMU_ARGS:-} &
 qpid=$!
 pids+=("$qpid")  # a TERM to us ends it too (timeout passes the signal on to QEMU)
 wait "$qpid"
