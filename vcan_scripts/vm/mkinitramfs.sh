@@ -40,7 +40,7 @@ for m in "${WANT[@]}"; do
 done
 
 stage=$(mktemp -d "${out%/*}/.initramfs.XXXXXX")
-trap 'rm -rf "$stage"' EXIT
+trap 'rm -rf "$stage" "$stage.cpio.gz"' EXIT
 mkdir -p "$stage"/{bin,sbin,dev,proc,sys,newroot,lib/modules}
 cp "$busybox" "$stage/bin/busybox"
 install -m 0755 "$here/init" "$stage/init"
@@ -58,6 +58,6 @@ done
 # The kernel opens /dev/console for /init before anything is mounted.
 mknod -m 600 "$stage/dev/console" c 5 1
 (cd "$stage" && find . -mindepth 1 | LC_ALL=C sort | cpio -o -H newc -R 0:0 --quiet) |
-  gzip -1 > "$out.tmp"
-mv "$out.tmp" "$out"
+  gzip -1 > "$stage.cpio.gz"
+mv "$stage.cpio.gz" "$out"  # atomic: a VM booting meanwhile reads the old or the new one
 echo "mkinitramfs: $out: $(tr '\n' ' ' < "$stage/lib/modules/load.list")" >&2
