@@ -3,6 +3,10 @@
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
 .DELETE_ON_ERROR:
+# Build on every core unless the caller chose (-jN); `make test` alone is what CI runs.
+ifeq ($(filter -j%,$(MAKEFLAGS)),)
+MAKEFLAGS += -j$(shell nproc)
+endif
 
 BUILD   ?= build
 SAN     ?= 0
