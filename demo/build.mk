@@ -29,8 +29,9 @@ TEST_DEPS += $(DXM_ACK_AGENT) $(ITEST_EXCERPT_LOGS)
 
 # make demo: the bundled 22# tank recording through vcan0 (in the CAN micro-VM when this
 # kernel has none), dexmond, LCM; live view, then the plateau table and plots in build/demo.
-# DEMO_SPEED=1 replays in real time (126 s); the default x4 takes about half a minute.
-DEMO_SPEED ?= 4
+# DEMO_SPEED=X divides the log's timestamps by X (default 1: real time, 126 s); DEMO_SHORT=1
+# replays the 20 s excerpt instead (demo/README.md).
+DEMO_SPEED ?= 1
 .PHONY: demo
 # (Literal paths: host/daemon and vcan_scripts fragments are read after this one.)
 DEMO_DEPS := $(OUT)/bin/dexmond $(OUT)/bin/dexmon $(DXM_ACK_AGENT) $(LCM_STAMP) \

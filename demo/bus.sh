@@ -19,9 +19,16 @@ python=$BUILD/venv/bin/python
 export PYTHONPATH=$BUILD/lcm/python${PYTHONPATH:+:$PYTHONPATH}
 url=${LCM_DEFAULT_URL:-udpm://239.255.76.67:7667?ttl=0}
 mkdir -p "$out"
+# Live files on a local disk (in the VM OUTDIR is the 9p share): copied to OUTDIR at exit.
+work=$(mktemp -d "${TMPDIR:-/tmp}/dxm-demo.XXXXXX")
 
 pids=()
-cleanup() { local p; for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; }
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done
+  rm -f "$work/.ready"
+  cp -r "$work"/. "$out"/ && rm -rf "$work"
+}
 trap cleanup EXIT
 stop() {  # PID SIGNAL: signal it and wait (at most 10 s); its status
   kill -"$2" "$1" 2> /dev/null || true
@@ -33,43 +40,52 @@ stop() {  # PID SIGNAL: signal it and wait (at most 10 s); its status
 say() { echo "demo: $*"; }
 
 "$root/vcan_scripts/setup_vcan.sh" "$iface" > /dev/null
-# The logger gets a socket buffer that holds seconds of traffic (the VM may be busy).
-[ "${DEXMON_VM:-}" != 1 ] || echo 16777216 > /proc/sys/net/core/rmem_max
+# Inside the VM (a slow TCG guest): socket buffers that hold seconds of traffic, a CPU
+# backlog for the CAN loopback that does not drop; canplayer, the logger and the agent on
+# CPU 0, dexmond alone on CPU 1 (as tests/integration/tools/dexmond_lib.sh does).
+if [ "${DEXMON_VM:-}" = 1 ]; then
+  (($(cat /proc/sys/net/core/rmem_max) >= 16777216)) || echo 16777216 > /proc/sys/net/core/rmem_max
+  (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
+fi
+pin_tx=() pin_rx=()
+if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
 sep='?'
 [[ $url != *\?* ]] || sep='&'
-nice -n 10 lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$out/demo.lcmlog" \
-  > "$out/logger.out" 2>&1 &
+"${pin_tx[@]}" nice -n 10 lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$work/demo.lcmlog" \
+  > "$work/logger.out" 2>&1 &
 logger=$!
 pids+=("$logger")
 plain=()
 [ "${DEMO_PLAIN:-}" != 1 ] || plain=(--plain)
-rm -f "$out/.ready"
+rm -f "$work/.ready"
 "$python" "$root/demo/live_view.py" --url "$url" --duration-s "$duration" --speed "$speed" \
-  --ready-file "$out/.ready" "${plain[@]}" &
+  --ready-file "$work/.ready" "${plain[@]}" &
 view=$!
 pids+=("$view")
+for _ in $(seq 1200); do [ -e "$work/.ready" ] && break; sleep 0.1; done
 # The operator acknowledges the DEXTERITY_LOW warning 2 s after it goes active.
-"$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED > "$out/acks.txt" 2> "$out/agent.err" &
+"${pin_tx[@]}" nice -n 5 "$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED > "$work/acks.txt" 2> "$work/agent.err" &
 agent=$!
 pids+=("$agent")
-"$OUT/bin/dexmond" --iface "$iface" --config "$root/host/config/deepsea_arm.yaml" --lcm-url "$url" \
-  2> "$out/dexmond.err" &
+"${pin_rx[@]}" "$OUT/bin/dexmond" --iface "$iface" --config "$root/host/config/deepsea_arm.yaml" --lcm-url "$url" \
+  2> "$work/dexmond.err" &
 daemon=$!
 pids+=("$daemon")
-for _ in $(seq 1200); do [ -e "$out/.ready" ] && break; sleep 0.1; done
-if [ ! -e "$out/.ready" ]; then
-  say "dexmond's STATUS never reached the live view"
-  tail -n 5 "$out/dexmond.err" >&2
-  echo 1 > "$out/rc"
+# dexmond publishes STATUS each second from the start: once one is in the log, all is up.
+for _ in $(seq 1200); do grep -qa DEXMON_STATUS "$work/demo.lcmlog" 2> /dev/null && break; sleep 0.1; done
+if ! grep -qa DEXMON_STATUS "$work/demo.lcmlog" 2> /dev/null || [ ! -e "$work/.ready" ]; then
+  say "dexmond, the live view or lcm-logger did not come up"
+  tail -n 5 "$work/dexmond.err" "$work/logger.out" >&2
+  echo 1 > "$work/rc"
   exit 1
 fi
 echo
 say "replaying $(basename "$log") on $iface at x$speed ($(awk -v d="$duration" -v s="$speed" 'BEGIN { printf "%.0f", d / s }') s)"
 start=$(date +%s.%N)
 rc=0
-"$root/vcan_scripts/replay.sh" "$log" "$iface" || rc=$?
+"${pin_tx[@]}" "$root/vcan_scripts/replay.sh" "$log" "$iface" || rc=$?
 end=$(date +%s.%N)
-printf 'start %s\nend %s\nspeed %s\nduration_s %s\n' "$start" "$end" "$speed" "$duration" > "$out/replay.txt"
+printf 'start %s\nend %s\nspeed %s\nduration_s %s\n' "$start" "$end" "$speed" "$duration" > "$work/replay.txt"
 sleep 2  # the off-delays, a last STATUS
 # dexmond and the logger may still be working off a backlog on a busy machine.
 for _ in $(seq 240); do
@@ -85,6 +101,6 @@ sleep 1
 stop "$logger" INT || true
 pids=()
 echo
-say "canplayer exit $rc, replay $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s; $(tail -n 1 "$out/dexmond.err")"
-((rc == 0 && drc == 0)) && echo 0 > "$out/rc" || echo 1 > "$out/rc"
+say "canplayer exit $rc, replay $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s; $(tail -n 1 "$work/dexmond.err")"
+((rc == 0 && drc == 0)) && echo 0 > "$work/rc" || echo 1 > "$work/rc"
 ((rc == 0 && drc == 0))

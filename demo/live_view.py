@@ -6,7 +6,7 @@ alarms); every alarm state change is printed on a line of its own above it.
 usage: live_view.py [--url URL] [--prefix DEXMON_] [--duration-s S] [--speed X]
                     [--ready-file F] [--plain]
   --duration-s / --speed: the recording's length and the replay speed, for the progress.
-  --ready-file: written once dexmond's first STATUS arrived (the chain is up).
+  --ready-file: written once subscribed (the caller starts dexmond after it).
   --plain: a new line every 2 s instead of a refreshing one (for logs, not terminals).
 Stops on SIGTERM/SIGINT with a one-line summary.
 """
@@ -50,11 +50,7 @@ class View:
         self.dex = d
 
     def on_status(self, _ch, data):
-        s = monitor_status_t.decode(data)
-        if self.status is None and self.a.ready_file:
-            with open(self.a.ready_file, "w") as f:
-                f.write(s.source + "\n")
-        self.status = s
+        self.status = monitor_status_t.decode(data)
 
     def on_alarm(self, _ch, data):
         a = alarm_t.decode(data)
@@ -66,7 +62,7 @@ class View:
         if a.seq in self.seen:
             return
         self.seen.add(a.seq)
-        t = f"{self.rec_s(a.utime):6.1f} s" if self.t0 is not None else "   -   "
+        t = f"{self.rec_s(a.utime):6.1f} s" if self.t0 is not None and a.utime >= self.t0 else "  start "
         self.emit(f"{t}  ALARM {SEVERITY.get(a.severity, '?'):8s} {STATE.get(a.state, '?'):11s} {a.text}")
 
     def emit(self, text):
@@ -81,8 +77,12 @@ class View:
         if d is None:
             return "waiting for dexmond ..." if s is None else f"dexmond up ({s.source}), waiting for frames ..."
         t = self.rec_s(d.utime)
-        prog = f"{min(100.0, 100.0 * t / self.a.duration_s):5.1f}% {t:6.1f}/{self.a.duration_s:.0f} s" \
-            if self.a.duration_s else f"{t:6.1f} s"
+        if self.a.duration_s and t > self.a.duration_s + 1:
+            prog = f"replay over, {self.a.duration_s:.0f} s"
+        elif self.a.duration_s:
+            prog = f"{min(100.0, 100.0 * t / self.a.duration_s):5.1f}% {t:6.1f}/{self.a.duration_s:.0f} s"
+        else:
+            prog = f"{t:6.1f} s"
         why = ",".join(n for b, n in REASONS if d.invalid_reasons & b)
         val = "valid" if d.valid else f"INVALID ({why})"
         al = " ".join(f"{a.name}#{a.instance}:{SEVERITY.get(a.severity, '?')[0]}/{STATE.get(a.state, '?')}"
@@ -98,12 +98,14 @@ class View:
                 self.last_plain = now
                 sys.stdout.write(text + "\n")
         else:
-            cols = 200
+            cols = 0
             try:
                 cols = os.get_terminal_size().columns
             except OSError:
                 pass
-            sys.stdout.write("\r\033[K" + text[: max(cols - 1, 40)])
+            if cols < 60:  # unknown (a serial line, the VM's): do not cut
+                cols = 400
+            sys.stdout.write("\r\033[K" + text[: cols - 1])
             self.line_open = True
         sys.stdout.flush()
 
@@ -123,6 +125,9 @@ def main():
     lc.subscribe(args.prefix + "DEXTERITY", view.on_dex).set_queue_capacity(1)
     lc.subscribe(args.prefix + "STATUS", view.on_status)
     lc.subscribe(args.prefix + "ALARM", view.on_alarm)
+    if args.ready_file:  # subscribed: the caller may start dexmond now
+        with open(args.ready_file, "w") as f:
+            f.write("ready\n")
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
@@ -132,10 +137,11 @@ def main():
         # most 0.2 s, then redraw: the line stays current even when the CPU is short.
         end = time.monotonic() + 0.2
         try:
-            while time.monotonic() < end and lc.handle_timeout(50) > 0:
+            while not stop and time.monotonic() < end and lc.handle_timeout(50) > 0:
                 pass
-        except InterruptedError:
-            pass
+        except OSError:  # EINTR: a signal (SIGTERM ends the view) interrupted the wait
+            if not stop:
+                raise
         now = time.monotonic()
         if now >= next_draw:
             view.draw()

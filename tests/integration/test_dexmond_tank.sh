@@ -38,7 +38,7 @@ for name in tank_hydraulic_22 tank_hydraulic_10 tank_synthetic; do
   fi
   cfg=$T/$name.yaml
   dxm_config "$cfg" "s|^oil: .*|oil: $oil|"
-  bg_start nice -n 5 "$agent" -u "$url" -d 300 -t 900 "${rules[@]}" > "$T/$name.acks" 2> "$T/$name.agent.err"
+  bg_start "${PIN_TX[@]}" nice -n 5 "$agent" -u "$url" -d 300 -t 900 "${rules[@]}" > "$T/$name.acks" 2> "$T/$name.agent.err"
   agent_pid=$BG_PID
   if ! wait_for 60 grep -q '^ready' "$T/$name.acks" || ! dxm_start "$name" "$cfg" "$url" --iface "$iface"; then
     tap_not_ok "$name: dexmond, lcm-logger and the ack agent start" "$(tail -n 3 "$T/$name.err" "$T/$name.logger")"

@@ -6,7 +6,7 @@
 # a busy lcm-logger falls behind instead of dropping, and raise the CPU backlog the CAN
 # loopback goes through (netif_rx; 1000 frames by default), as test_replay_recordings.sh does.
 if [ "${DEXMON_VM:-}" = 1 ]; then
-  echo 16777216 > /proc/sys/net/core/rmem_max
+  (($(cat /proc/sys/net/core/rmem_max) >= 16777216)) || echo 16777216 > /proc/sys/net/core/rmem_max
   (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
 fi
 # Frames dropped at the CPU backlogs so far (/proc/net/softnet_stat column 2, hex, a row a CPU).
@@ -15,7 +15,8 @@ backlog_drops() {
   while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
   echo "$n"
 }
-# canplayer on CPU 0 (the loopback's softirq runs there too), dexmond on CPU 1, when there are two.
+# canplayer on CPU 0 (the loopback's softirq runs there too) with the logger and the ack
+# agent (niced), dexmond alone on CPU 1, when there are two.
 PIN_TX=() PIN_RX=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1); fi
 
@@ -67,7 +68,7 @@ wait_idle() {
 dxm_start() {
   local name=$1 cfg=$2 url=$3
   shift 3
-  bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
+  bg_start "${PIN_TX[@]}" nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
   LOGGER_PID=$BG_PID
   bg_start "${PIN_RX[@]}" "$DXM_OUT/bin/dexmond" --config "$cfg" --lcm-url "$url" "$@" 2> "$T/$name.err"
   DAEMON_PID=$BG_PID
