@@ -56,15 +56,17 @@ sep='?'
 logger=$!
 pids+=("$logger")
 plain=()
-[ "${DEMO_PLAIN:-}" != 1 ] || plain=(--plain)
+[ "${DEXMON_DEMO_PLAIN:-${DEMO_PLAIN:-}}" != 1 ] || plain=(--plain)
 rm -f "$work/.ready"
 "$python" "$root/demo/live_view.py" --url "$url" --duration-s "$duration" --speed "$speed" \
   --ready-file "$work/.ready" "${plain[@]}" &
 view=$!
 pids+=("$view")
 for _ in $(seq 1200); do [ -e "$work/.ready" ] && break; sleep 0.1; done
-# The operator acknowledges the DEXTERITY_LOW warning 2 s after it goes active.
-"${pin_tx[@]}" nice -n 5 "$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED > "$work/acks.txt" 2> "$work/agent.err" &
+# The operator acknowledges the DEXTERITY_LOW warning 2 s after it goes active, and every
+# alarm 2 s after it has returned to normal (the start's "no data yet" ones among them).
+"${pin_tx[@]}" nice -n 5 "$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED '*:*:RTN_UNACKED' \
+  > "$work/acks.txt" 2> "$work/agent.err" &
 agent=$!
 pids+=("$agent")
 "${pin_rx[@]}" "$OUT/bin/dexmond" --iface "$iface" --config "$root/host/config/deepsea_arm.yaml" --lcm-url "$url" \
@@ -90,7 +92,7 @@ sleep 2  # the off-delays, a last STATUS
 # dexmond and the logger may still be working off a backlog on a busy machine.
 for _ in $(seq 240); do
   a=$(awk '{ print $14 + $15 }' "/proc/$daemon/stat"); sleep 0.5; b=$(awk '{ print $14 + $15 }' "/proc/$daemon/stat")
-  (((b - a) * 20 <= $(getconf CLK_TCK))) && break
+  (((b - a) * 200 <= 35 * $(getconf CLK_TCK))) && break  # < 35 % of a CPU: idle
 done
 drc=0
 stop "$daemon" TERM || drc=$?

@@ -19,6 +19,7 @@ speed=${DEMO_SPEED:-1}
 log=${DEMO_LOG:-tests/data/tank_hydraulic_22.log.gz}
 [ "${DEMO_SHORT:-}" != 1 ] || log=$OUT/tests/excerpts/tank_hydraulic_22.log
 python=$BUILD/venv/bin/python
+export DEXMON_DEMO_PLAIN=${DEMO_PLAIN:-}  # the VM passes DEXMON_* variables in
 export PYTHONPATH=$root/$BUILD/lcm/python${PYTHONPATH:+:$PYTHONPATH}
 t_start=$(date +%s)
 say() { echo "demo: $*"; }

@@ -85,10 +85,24 @@ class View:
             prog = f"{t:6.1f} s"
         why = ",".join(n for b, n in REASONS if d.invalid_reasons & b)
         val = "valid" if d.valid else f"INVALID ({why})"
-        al = " ".join(f"{a.name}#{a.instance}:{SEVERITY.get(a.severity, '?')[0]}/{STATE.get(a.state, '?')}"
-                      for _, a in sorted(self.alarms.items())) or "no alarm"
+        al = self.alarm_summary()
         return (f"[{prog}] p {d.pressure_mpa:7.2f} MPa  depth {d.depth_m:6.0f} m  nu {d.viscosity_cst:7.1f} cSt"
                 f"  I_mean {d.i_mean_m:.3f} m  {val}  | {al}")
+
+    def alarm_summary(self):
+        """Active alarms grouped by name and state ("NODE_LOST#1,2 CRITICAL UNACKED"), then how
+        many have returned but wait for an acknowledgement."""
+        groups, returned = {}, 0
+        for (_, inst), a in sorted(self.alarms.items()):
+            if not a.active:
+                returned += 1
+                continue
+            key = (a.name, SEVERITY.get(a.severity, "?"), STATE.get(a.state, "?"))
+            groups.setdefault(key, []).append(str(inst) if inst >= 0 else "")
+        parts = [f"{n}{'#' + ','.join(i) if any(i) else ''} {sev} {st}" for (n, sev, st), i in groups.items()]
+        if returned:
+            parts.append(f"{returned} returned, unacknowledged")
+        return "; ".join(parts) or "no alarm"
 
     def draw(self, force=False):
         text = self.line()

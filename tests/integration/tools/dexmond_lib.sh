@@ -38,8 +38,10 @@ dxm_config() {
 # cpu_ticks PID: user + system clock ticks the process has used so far (empty if gone).
 cpu_ticks() { awk '{ print $14 + $15 }' "/proc/$1/stat" 2> /dev/null; }
 
-# wait_idle SECONDS PID...: until every PID uses under 10 % of a CPU over half a second
-# (dexmond and lcm-logger have worked off what the kernel queued for them); 1 on timeout.
+# wait_idle SECONDS PID...: until every PID uses under 35 % of a CPU over half a second
+# (dexmond and lcm-logger have worked off what the kernel queued for them: working through a
+# backlog takes a whole CPU; an idle dexmond's 10 ms alarm ticks and 100 ms snapshots take
+# 5-20 % of the slow VM's); 1 on timeout.
 wait_idle() {
   local max=$1 hz end p a b busy
   shift
@@ -54,7 +56,7 @@ wait_idle() {
       a=${t0[$p]:-}
       b=$(cpu_ticks "$p")
       [ -n "$a" ] && [ -n "$b" ] || continue
-      (((b - a) * 20 > hz)) && busy=1
+      (((b - a) * 200 > 35 * hz)) && busy=1
     done
     unset t0
     ((busy)) || return 0

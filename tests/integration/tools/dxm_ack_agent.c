@@ -3,8 +3,10 @@
  * dexmon_alarm_ack_t for that alarm on <prefix>ALARM_ACK (once per event seq).
  *
  * usage: dxm_ack_agent [-u URL] [-p PREFIX] [-d DELAY_MS] [-t TIMEOUT_S] RULE...
- *   RULE = CODE:INSTANCE:STATE, STATE one of UNACKED, RTN_UNACKED (or 1, 3); e.g. 1:2:UNACKED
- *   acknowledges DEXTERITY_LOW critical while it is active and unacknowledged.
+ *   RULE = CODE:INSTANCE:STATE, STATE one of UNACKED, RTN_UNACKED (or 1, 3), CODE and
+ *   INSTANCE a number or * (any); e.g. 1:2:UNACKED acknowledges DEXTERITY_LOW critical while
+ *   it is active and unacknowledged, *:*:RTN_UNACKED every alarm once it has returned.
+ *   The acknowledgement names the event's own code and instance.
  *   Defaults: $LCM_DEFAULT_URL, DEXMON_, 300 ms, 600 s.
  * Prints "ready" once subscribed, then one line per acknowledgement sent:
  *   "ack WALL_US CODE INSTANCE SEQ STATE" (STATE = the state the event reported).
@@ -28,10 +30,10 @@
 
 enum { MAX_RULES = 16, MAX_PENDING = 64 };
 
+enum { ANY = INT32_MIN };
 struct rule {
-    int32_t code, instance;
+    int32_t code, instance; /* or ANY */
     int8_t state;
-    int64_t last_seq;
 };
 struct pending {
     int64_t due_us, seq;
@@ -55,12 +57,27 @@ static int64_t wall_us(void)
 
 static void on_signal(int sig) { stop = sig; }
 
-/* Pure: "1:2:UNACKED" -> rule; 0 or -1 if it does not parse. */
+/* Pure: "12" or "*" -> the number or ANY; 0, or -1 if it is neither. */
+static int parse_field(const char *s, int32_t *out)
+{
+    char *end;
+    if (!strcmp(s, "*")) {
+        *out = ANY;
+        return 0;
+    }
+    long v = strtol(s, &end, 10);
+    if (end == s || *end)
+        return -1;
+    *out = (int32_t)v;
+    return 0;
+}
+
+/* Pure: "1:2:UNACKED", "*:*:RTN_UNACKED" -> rule; 0, or -1 if it does not parse. */
 static int parse_rule(const char *s, struct rule *r)
 {
-    char state[32];
-    int code, inst;
-    if (sscanf(s, "%d:%d:%31s", &code, &inst, state) != 3)
+    char code[16], inst[16], state[32];
+    if (sscanf(s, "%15[^:]:%15[^:]:%31s", code, inst, state) != 3 || parse_field(code, &r->code) != 0 ||
+        parse_field(inst, &r->instance) != 0)
         return -1;
     if (!strcmp(state, "UNACKED") || !strcmp(state, "1"))
         r->state = DEXMON_ALARM_T_STATE_UNACKED;
@@ -68,9 +85,22 @@ static int parse_rule(const char *s, struct rule *r)
         r->state = DEXMON_ALARM_T_STATE_RTN_UNACKED;
     else
         return -1;
-    r->code = code;
-    r->instance = inst;
-    r->last_seq = -1;
+    return 0;
+}
+
+/* Seqs already acknowledged (an event is repeated with every STATUS while not NORMAL). */
+enum { SEEN = 256 };
+static int64_t seen[SEEN];
+static int n_seen, next_seen;
+static int seen_before(int64_t seq)
+{
+    for (int i = 0; i < n_seen; i++)
+        if (seen[i] == seq)
+            return 1;
+    seen[next_seen] = seq; /* a ring: the oldest seq goes first */
+    next_seen = (next_seen + 1) % SEEN;
+    if (n_seen < SEEN)
+        n_seen++;
     return 0;
 }
 
@@ -80,12 +110,13 @@ static void on_alarm(const lcm_recv_buf_t *rbuf, const char *channel, const dexm
     (void)channel;
     (void)user;
     for (int i = 0; i < n_rules; i++) {
-        struct rule *r = &rules[i];
-        if (r->code != m->code || r->instance != m->instance || r->state != m->state || r->last_seq == m->seq)
+        const struct rule *r = &rules[i];
+        if ((r->code != ANY && r->code != m->code) || (r->instance != ANY && r->instance != m->instance) ||
+            r->state != m->state)
             continue;
-        r->last_seq = m->seq;
-        if (n_pend < MAX_PENDING)
+        if (!seen_before(m->seq) && n_pend < MAX_PENDING)
             pend[n_pend++] = (struct pending){wall_us() + delay_us, m->seq, m->code, m->instance, m->state};
+        break;
     }
 }
 
