@@ -145,7 +145,7 @@ def main():
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
-    next_draw = 0.0
+    next_draw, errors = 0.0, 0
     while not stop:
         # Every dexmond message reaches this socket (one multicast group); drain them for at
         # most 0.2 s, then redraw: the line stays current even when the CPU is short.
@@ -153,8 +153,10 @@ def main():
         try:
             while not stop and time.monotonic() < end and lc.handle_timeout(50) > 0:
                 pass
+            errors = 0
         except OSError:  # EINTR: a signal (SIGTERM ends the view) interrupted the wait
-            if not stop:
+            errors += 1
+            if errors > 20:
                 raise
         now = time.monotonic()
         if now >= next_draw:

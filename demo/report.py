@@ -146,7 +146,7 @@ def main():
             seen.add(a.seq)
             events.append(a)
     events.sort(key=lambda a: a.utime)
-    t_end = rec(dex[-1].utime)
+    t_end = max(rec(d.utime) for d in dex)
     spans = {}  # (name, instance) -> [(t0, t1, state)]
     current = {}
     for a in events:
@@ -163,10 +163,13 @@ def main():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    t = np.array([rec(d.utime) for d in dex])
-    p = np.array([d.pressure_mpa for d in dex])
-    nu = np.array([d.viscosity_cst for d in dex])
-    im = np.array([d.i_mean_m if d.valid else np.nan for d in dex])
+    # The sample sets in time order (not the snapshots dexmond publishes while no set forms:
+    # those carry the wall clock, which runs ahead of the data when dexmond lags).
+    ser = sorted((d for d in sets if d.sync_counter >= 0), key=lambda d: d.utime)
+    t = np.array([rec(d.utime) for d in ser])
+    p = np.array([d.pressure_mpa for d in ser])
+    nu = np.array([d.viscosity_cst for d in ser])
+    im = np.array([d.i_mean_m if d.valid else np.nan for d in ser])
     fig, ax = plt.subplots(3, 1, figsize=(11, 8.5), sharex=True,
                            gridspec_kw={"height_ratios": [1, 1.6, 0.25 + 0.22 * max(len(spans), 1)]})
     ax[0].plot(t, p, color="#1f77b4", lw=1.2)
@@ -193,16 +196,16 @@ def main():
     ax[1].plot([], [], "--", color="#d62728", label="DEXTERITY_LOW critical (shaded: active)")
     ax[1].set_ylabel("I_mean (m)")
     ax[1].set_ylim(0, max(0.6, np.nanmax(im) * 1.05 if np.isfinite(im).any() else 0.6))
-    ax[1].legend(loc="upper right", fontsize=8)
+    ax[1].legend(loc="lower left", fontsize=8)
     keys = sorted(spans)
     for y, k in enumerate(keys):
         for t_a, t_b, s in spans[k]:
             ax[2].barh(y, t_b - t_a, left=t_a, color=STATE_COLOR.get(s, "#7f7f7f"), height=0.7)
     ax[2].set_yticks(range(len(keys)), [f"{n} #{i}" if i >= 0 else n for n, i in keys], fontsize=7)
     ax[2].set_xlabel("recording time (s)")
-    for s, c in STATE_COLOR.items():
-        ax[2].barh([], [], color=c, label=STATE[s])
-    ax[2].legend(loc="upper left", fontsize=7, ncol=3)
+    from matplotlib.patches import Patch
+    ax[2].legend(handles=[Patch(color=c, label=STATE[s]) for s, c in STATE_COLOR.items()],
+                 loc="upper left", fontsize=7, ncol=3)
     fig.tight_layout()
     png = os.path.join(args.out, "dexmon_demo.png")
     fig.savefig(png, dpi=110)
