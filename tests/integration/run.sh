@@ -6,7 +6,8 @@
 #   -k / DEXMON_KEEP_TMP=1 keeps each test's temp dir. Every test gets "vcan0" as $1 and
 #   prints TAP lines; a script that exits non-zero without a "not ok" line is reported as
 #   "not ok - <script> exited N". A VM that cannot boot is "not ok - vm boot: <reason>".
-# Env: DEXMON_ITEST_TIMEOUT (per script, s, default 300), DEXMON_VM_TIMEOUT (whole VM, 540).
+# Env: DEXMON_ITEST_TIMEOUT (per script, s, default 300), DEXMON_VM_TIMEOUT (whole VM, 900).
+# If the VM dies or times out, each script it did not finish gets its own "not ok" line.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -66,21 +67,32 @@ fi
 
 # No vcan here: boot the micro-VM once and run this same script inside it.
 reason=$(mktemp)
-trap 'rm -f "$reason"' EXIT
+log=$(mktemp)
+trap 'rm -f "$reason" "$log"' EXIT
 echo "# host kernel has no vcan: running inside the CAN micro-VM"
 set +e
-vcan_scripts/vm/run.sh --timeout "${DEXMON_VM_TIMEOUT:-540}" --reason-file "$reason" -- \
-  bash tests/integration/run.sh ${filter:+"$filter"}
-rc=$?
+vcan_scripts/vm/run.sh --timeout "${DEXMON_VM_TIMEOUT:-900}" --reason-file "$reason" -- \
+  bash tests/integration/run.sh ${filter:+"$filter"} | tee "$log"
+rc=${PIPESTATUS[0]}
 set -e
-if ((rc == 125)) && [ -s "$reason" ]; then
-  # "no exit status": it booted and died (or hung up) while the tests ran.
-  if grep -q 'no exit status' "$reason"; then
-    echo "not ok - vm run: $(cat "$reason")"
-  else
-    echo "not ok - vm boot: $(cat "$reason")"
+if ((rc == 124 || rc == 125)); then
+  why=$(cat "$reason" 2> /dev/null)
+  why=${why:-vm exit $rc}
+  if ((rc == 125)) && ! grep -q 'no exit status' "$reason"; then
+    echo "not ok - vm boot: $why"
+  else  # timed out, or died while the tests ran
+    echo "not ok - vm run: $why"
   fi
-elif ((rc == 124)); then
-  echo "not ok - vm run: $(cat "$reason" 2> /dev/null || echo timed out)"
+  # Name every script the VM took down with it, so the count stays real.
+  for t in "$here"/test_*.sh; do
+    name=$(basename "$t")
+    [ -z "$filter" ] || [[ $name =~ $filter ]] || continue
+    grep -q "^# $name: exit" "$log" && continue
+    if grep -qx "# $name" "$log"; then
+      echo "not ok - $name cut off: $why"
+    elif ((rc == 124)) || grep -q '^# inside the CAN micro-VM' "$log"; then
+      echo "not ok - $name not run: $why"
+    fi
+  done
 fi
 exit $rc

@@ -93,7 +93,7 @@ cat "$run/err.out" >&2 & pids+=($!); err_pid=$!
 t0=$(date +%s.%N)
 set +e
 timeout -k 10 "$timeout_s" qemu-system-x86_64 \
-  -accel tcg -machine pc -cpu max -smp "${DEXMON_VM_SMP:-2}" -m "${DEXMON_VM_MEM_MB:-1024}" \
+  -accel "${DEXMON_VM_ACCEL:-tcg}" -machine pc -cpu max -smp "${DEXMON_VM_SMP:-2}" -m "${DEXMON_VM_MEM_MB:-1024}" \
   -nodefaults -no-user-config -display none -vga none -monitor none -nic none -no-reboot \
   -kernel "$kdir/vmlinuz" -initrd "$initrd" \
   -append "console=ttyS0 quiet panic=-1 mitigations=off ${DEXMON_VM_KARGS:-} dexmon_share=$share dexmon_guest=$here/guest.sh" \
