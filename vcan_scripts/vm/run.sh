@@ -13,7 +13,8 @@
 #   125 if the VM did not boot or set up (reason on stderr as "vm-run: ..." and in F).
 # Inside the VM already (DEXMON_VM=1) it just runs CMD. DEXMON_VM_VERBOSE=1 prints boot times;
 # DEXMON_VM_SMP (2) and DEXMON_VM_MEM_MB (1024) size the guest; DEXMON_VM_KARGS adds kernel
-# arguments, DEXMON_VM_QEMU_ARGS QEMU arguments (split on spaces). KVM is not used (it hangs here).
+# arguments, DEXMON_VM_QEMU_ARGS QEMU arguments (split on spaces). DEXMON_VM_ACCEL (tcg): KVM
+# guests hang on this machine (verified: no console output, killed by the timeout).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
