@@ -8,8 +8,8 @@
 # DEXTERITY invalid; dexmond survives all of it; and it never transmits: vcan0's TX counter
 # grows by exactly the replayed frames during the replay, and candump sees no frame in the
 # seconds after it while dexmond still runs.
-# Real time; the log is the excerpt of faults.log.gz holding every fault event whole
-# (demo/build.mk), 33 s instead of 60 s.
+# Real time (or DEXMON_ITEST_STRETCH, see dexmond_lib.sh); the log is the excerpt of
+# faults.log.gz holding every fault event whole (demo/build.mk), 33 s instead of 60 s.
 # usage: test_dexmond_faults.sh [iface]   (default vcan0; run by tests/integration/run.sh)
 set -euo pipefail
 source "$(dirname "$0")/lib.sh"
@@ -17,11 +17,13 @@ iface=${1:-vcan0}
 require_iface "$iface"
 source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"
 require_file "$DXM_OUT/bin/dexmond"
-log=$DXM_OUT/tests/excerpts/faults.log
-require_file "$log"
+excerpt=$DXM_OUT/tests/excerpts/faults.log
+require_file "$excerpt"
 url=$(dxm_lcm_url 1)
 cfg=$T/faults.yaml
 dxm_config "$cfg"
+log=$T/faults.log
+dxm_log "$excerpt" "$log"
 nframes=$(grep -c '^(' "$log")
 
 tx_packets() { cat "/sys/class/net/$iface/statistics/tx_packets"; }
@@ -56,7 +58,8 @@ grep -E " ($ids)#" "$log" > "$T/faults.frames" || true
 
 rc=0
 "$DXM_PYTHON" "$DXM_ROOT/tests/integration/tools/dexmond_check.py" faults --name faults \
-  --log "$T/faults.lcmlog" --config "$cfg" --excerpt "${log%.log}.json" --frames-file "$T/faults.frames" \
+  --log "$T/faults.lcmlog" --config "$cfg" --excerpt "${excerpt%.log}.json" --frames-file "$T/faults.frames" --stretch "$STRETCH" \
+  --t0-us "$(head -n 1 "$excerpt" | cut -d' ' -f1 | tr -d '().')" \
   --expected "$DXM_ROOT/tests/data/faults.expected" || rc=$?
 tap_is "faults: dexmond_check.py exits 0" "$rc" 0
 tap_done

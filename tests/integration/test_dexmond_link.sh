@@ -10,17 +10,19 @@ iface=${1:-vcan0}
 require_iface "$iface"
 source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"
 require_file "$DXM_OUT/bin/dexmond"
-src=$DXM_OUT/tests/excerpts/tank_hydraulic_22.log
-require_file "$src"
+excerpt=$DXM_OUT/tests/excerpts/tank_hydraulic_22.log
+require_file "$excerpt"
 url=$(dxm_lcm_url 2)
 cfg=$T/link.yaml
 dxm_config "$cfg"
+src=$T/src.log
+dxm_log "$excerpt" "$src"
 # The first 9 s of the 22# excerpt (the 1 m and 45 MPa rests); after `up` its second part.
 cut_log() {  # FROM_S TO_S: the frames FROM_S..TO_S after the first
   awk -F'[(.)]' -v a="$1" -v b="$2" 'NR == 1 { s0 = $2; u0 = $3 } { t = ($2 - s0) + ($3 - u0) / 1e6 } t >= a && t < b' "$src"
 }
-cut_log 0 9 > "$T/a.log"
-cut_log 6 9 > "$T/b.log"
+cut_log 0 "$((9 * STRETCH))" > "$T/a.log"
+cut_log "$((6 * STRETCH))" "$((9 * STRETCH))" > "$T/b.log"
 wall_us() { date +%s%6N; }
 
 if ! dxm_start link "$cfg" "$url" --iface "$iface"; then

@@ -6,7 +6,8 @@
 # series and the YAML settings says; dxm_ack_agent's acknowledgements move UNACKED -> ACKED
 # and RTN_UNACKED -> NORMAL.
 # Real time: the replay keeps the recording's pace (dexmond's clock is the kernel's rx
-# time). The replayed logs are excerpts (demo/build.mk: plateau rests, the alarm changes)
+# time; DEXMON_ITEST_STRETCH=K replays K times slower with the YAML's time constants
+# stretched alike: tests/integration/tools/dexmond_lib.sh). The replayed logs are excerpts (demo/build.mk: plateau rests, the alarm changes)
 # joined with continuous counters, ~20 s each; DEXMON_ITEST_FULL=1 replays the whole
 # recordings (126 s each) instead.
 # usage: test_dexmond_tank.sh [iface]   (default vcan0; run by tests/integration/run.sh)
@@ -30,12 +31,14 @@ checks=()
 for name in tank_hydraulic_22 tank_hydraulic_10 tank_synthetic; do
   oil=${name#tank_}
   if [ "${DEXMON_ITEST_FULL:-}" = 1 ]; then
-    log=$T/$name.log
-    zcat "$DXM_ROOT/tests/data/$name.log.gz" > "$log"
+    src=$T/$name.full.log
+    zcat "$DXM_ROOT/tests/data/$name.log.gz" > "$src"
   else
-    log=$DXM_OUT/tests/excerpts/$name.log
-    require_file "$log"
+    src=$DXM_OUT/tests/excerpts/$name.log
+    require_file "$src"
   fi
+  log=$T/$name.log
+  dxm_log "$src" "$log"
   cfg=$T/$name.yaml
   dxm_config "$cfg" "s|^oil: .*|oil: $oil|"
   bg_start "${PIN_TX[@]}" nice -n 5 "$agent" -u "$url" -d 300 -t 900 "${rules[@]}" > "$T/$name.acks" 2> "$T/$name.agent.err"

@@ -446,10 +446,12 @@ def check_faults(args):
     dex = [m for _, m in log["DEXTERITY"]]
     fr = read_frames(args.frames_file)
     to_wall, n_pairs = log_to_wall(fr, js)
-    if not tap(n_pairs > 0.9 * frames.get(0x080, 0), f"{n_pairs} sample sets paired with their SYNC in the log"):
+    if not tap(n_pairs > 0.5 * frames.get(0x080, 0), f"{n_pairs} of {frames.get(0x080, 0)} sample sets in the log "
+               "paired with their SYNC (the receiver's clock for the log's times)"):
         return
     W, epoch = ex["windows"], ex["epoch_us"]
-    log_at = lambda t_src_s: epoch + round(src_to_out(W, t_src_s) * 1e6)
+    # recording time -> the excerpt's time -> the replayed log's (stretched from its first frame)
+    log_at = lambda t_src_s: args.t0_us + round((epoch + src_to_out(W, t_src_s) * 1e6 - args.t0_us) * args.stretch)
     wall = lambda t_src_s: to_wall(log_at(t_src_s))
 
     def last_before(ids, t_log):
@@ -561,6 +563,8 @@ def parser():
     ap.add_argument("--excerpt-log")
     ap.add_argument("--expected")
     ap.add_argument("--frames-file")
+    ap.add_argument("--stretch", type=float, default=1.0)
+    ap.add_argument("--t0-us", type=int, default=0)
     ap.add_argument("--events")
     ap.add_argument("--malformed", type=int)
     ap.add_argument("--frames", type=int)

@@ -15,8 +15,8 @@ backlog_drops() {
   while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
   echo "$n"
 }
-# canplayer on CPU 0 (the loopback's softirq runs there too) with the logger and the ack
-# agent (niced), dexmond alone on CPU 1, when there are two.
+# canplayer on CPU 0 (the loopback's softirq runs there too) with the ack agent (niced),
+# dexmond on CPU 1, when there are two; lcm-logger where the scheduler finds room.
 PIN_TX=() PIN_RX=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1); fi
 
@@ -26,13 +26,40 @@ dxm_lcm_url() {  # [port offset]
   echo "udpm://239.255.76.67:$((7720 + ${1:-0} + $$ % 40))?ttl=0&recv_buf_size=8388608"
 }
 
-# dxm_config OUT [sed expressions...]: the shipped YAML with an absolute urdf path, edited.
+# DEXMON_ITEST_STRETCH=K (default 1): replay K times slower than real time, for a machine
+# too busy for the VM to keep up (dexmond, canplayer and lcm-logger each need a large share
+# of an emulated CPU at 500 sample sets/s). The YAML's time constants are stretched by the
+# same K (SYNC period, pressure and node timeouts, every alarm's on/off delay), so dexmond
+# sees the recording exactly as in real time but for q-double-dot, which comes out K times
+# smaller (the checks compare with dexmon eval on the published q-double-dot).
+STRETCH=${DEXMON_ITEST_STRETCH:-1}
+
+# dxm_config OUT [sed expressions...]: the shipped YAML with an absolute urdf path, edited,
+# its time constants stretched by STRETCH.
 dxm_config() {
   local out=$1
   shift
   local e=(-e "s|^urdf: .*|urdf: $DXM_ROOT/host/config/deepsea_arm.urdf|")
   for x in "$@"; do e+=(-e "$x"); done
-  sed "${e[@]}" "$DXM_ROOT/host/config/deepsea_arm.yaml" > "$out"
+  sed "${e[@]}" "$DXM_ROOT/host/config/deepsea_arm.yaml" |
+    awk -v k="$STRETCH" '
+      k != 1 && match($0, /^ *(sync_period_s|pressure_stale_s|node_lost_s|on_delay_s|off_delay_s): *[0-9.eE+-]+/) {
+        split(substr($0, RSTART, RLENGTH), kv, ":")
+        v = kv[2] + 0
+        $0 = kv[1] ": " sprintf("%.6g", v * k) substr($0, RSTART + RLENGTH)
+      }
+      { print }' > "$out"
+}
+
+# dxm_log IN OUT: the log to replay, timestamps stretched by STRETCH (IN itself when 1).
+dxm_log() {
+  if [ "$STRETCH" = 1 ]; then
+    ln -sf "$1" "$2"
+  else
+    awk -v k="$STRETCH" -F'[(.)]' '/^\(/ { us = $2 * 1000000 + $3; if (!n++) t0 = us
+      t = t0 + int((us - t0) * k + 0.5); printf "(%d.%06d)%s\n", int(t / 1000000), t % 1000000, substr($0, index($0, ")") + 1) }' \
+      "$1" > "$2"
+  fi
 }
 
 # cpu_ticks PID: user + system clock ticks the process has used so far (empty if gone).
@@ -64,13 +91,12 @@ wait_idle() {
   return 1
 }
 
-# dxm_start NAME CONFIG URL [dexmond args...]: lcm-logger (niced: it has a big buffer and may
-# lag) into $T/NAME.lcmlog and dexmond on IFACE; waits until dexmond's first STATUS is in the
+# dxm_start NAME CONFIG URL [dexmond args...]: lcm-logger into $T/NAME.lcmlog and dexmond on IFACE; waits until dexmond's first STATUS is in the
 # log. Sets LOGGER_PID, DAEMON_PID. 1 if they do not come up.
 dxm_start() {
   local name=$1 cfg=$2 url=$3
   shift 3
-  bg_start "${PIN_TX[@]}" nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
+  bg_start lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
   LOGGER_PID=$BG_PID
   bg_start "${PIN_RX[@]}" "$DXM_OUT/bin/dexmond" --config "$cfg" --lcm-url "$url" "$@" 2> "$T/$name.err"
   DAEMON_PID=$BG_PID
