@@ -97,9 +97,11 @@ timeout -k 10 "$timeout_s" qemu-system-x86_64 \
   -accel "${DEXMON_VM_ACCEL:-tcg}" -machine pc -cpu max -smp "${DEXMON_VM_SMP:-2}" -m "${DEXMON_VM_MEM_MB:-1024}" \
   -nodefaults -no-user-config -display none -vga none -monitor none -nic none -no-reboot \
   -kernel "$kdir/vmlinuz" -initrd "$initrd" \
-  -append "console=ttyS0 quiet panic=-1 mitigations=off ${DEXMON_VM_KARGS:-} dexmon_share=$share dexmon_guest=$here/guest.sh" \
+  -append "console=ttyS0 quiet panic=-1 mitigations=off ${DEXMON_VM_KARGS:-} dexmon_share=$share dexmon_guest=$here/guest.sh dexmon_repo=$root" \
   -fsdev local,id=r,path=/,security_model=none,readonly=on,multidevs=remap \
   -device virtio-9p-pci,fsdev=r,mount_tag=hostroot \
+  -fsdev local,id=p,path="$root",security_model=none,readonly=on,multidevs=remap \
+  -device virtio-9p-pci,fsdev=p,mount_tag=repo \
   -fsdev local,id=s,path="$share",security_model=none,multidevs=remap \
   -device virtio-9p-pci,fsdev=s,mount_tag=share \
   -serial file:"$run/console.log" \
