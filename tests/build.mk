@@ -14,3 +14,7 @@ $(OUT)/tests/%: $(OUT)/obj/tests/unit/%.c.o $$(TEST_LIBS_$$*)
 $(OUT)/tests/%: $(OUT)/obj/tests/unit/%.cpp.o $$(TEST_LIBS_$$*)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(TEST_LDLIBS_$*) -lcmocka -lm
+
+# dexmond's ALARM_ACK wire check (fuzz findings 3, 4).
+TEST_LIBS_test_lcm_ack_guard   := $(DAEMON_LIB) $(LCM_C_LIB)
+TEST_LDLIBS_test_lcm_ack_guard := -llcm

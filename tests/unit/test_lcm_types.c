@@ -54,9 +54,12 @@ static void test_lcm_types_dexterity_roundtrip(void **state)
     assert_memory_equal(out.axis_dir, in.axis_dir, sizeof in.axis_dir);
     assert_true(out.i_mean_m == 0.122);
     dexmon_dexterity_t_decode_cleanup(&out);
-    /* one byte short must fail, never read past the end */
+    /* one byte short must fail, never read past the end; lcm-gen leaves what it decoded so
+     * far allocated, so a caller zeroes the struct first and cleans up on failure too */
     dexmon_dexterity_t tmp;
+    memset(&tmp, 0, sizeof tmp);
     assert_true(dexmon_dexterity_t_decode(buf, 0, n - 1, &tmp) < 0);
+    dexmon_dexterity_t_decode_cleanup(&tmp);
 }
 
 static void test_lcm_types_joint_state_roundtrip(void **state)

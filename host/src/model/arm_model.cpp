@@ -110,6 +110,10 @@ class Builder {
     // Path root -> tool.
     std::vector<const urdf::Link*> path;
     for (const urdf::Link* l = tool.get(); l; ) {
+      for (const urdf::Link* seen : path)
+        if (seen == l)  // urdfdom accepts a cycle that leaves the root alone (fuzz finding 1)
+          fail("link '" + l->name + "' is its own ancestor through joint '" +
+               path.front()->parent_joint->name + "': the joints form a cycle, not a chain");
       path.insert(path.begin(), l);
       if (!l->parent_joint) break;
       l = urdf_.getLink(l->parent_joint->parent_link_name).get();

@@ -31,7 +31,7 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
 
 LcmPublisher::~LcmPublisher()
 {
-    if (ack_sub_) dexmon_alarm_ack_t_unsubscribe(lcm_, static_cast<dexmon_alarm_ack_t_subscription_t*>(ack_sub_));
+    if (ack_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(ack_sub_));
     if (lcm_) lcm_destroy(lcm_);
 }
 
@@ -47,11 +47,45 @@ void LcmPublisher::set_prefix(const std::string& p)
 
 void LcmPublisher::subscribe()
 {
-    if (ack_sub_) dexmon_alarm_ack_t_unsubscribe(lcm_, static_cast<dexmon_alarm_ack_t_subscription_t*>(ack_sub_));
-    auto handler = [](const lcm_recv_buf_t* rbuf, const char* ch, const dexmon_alarm_ack_t* msg, void* user) {
-        on_ack(rbuf, ch, msg, user);
-    };
-    ack_sub_ = dexmon_alarm_ack_t_subscribe(lcm_, ch_ack_.c_str(), handler, this);
+    if (ack_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(ack_sub_));
+    ack_sub_ = lcm_subscribe(lcm_, ch_ack_.c_str(), &LcmPublisher::on_ack_raw, this);
+}
+
+// Checks an encoded alarm_ack_t before lcm-gen's decoder sees it: that decoder mallocs a
+// string's declared length before checking it fits (a 4-byte packet could cost 2 GiB) and
+// does not check the terminating NUL. Layout: fingerprint 8, utime 8, code 4, instance 4,
+// then two strings, each int32 big-endian length (with the NUL) and the bytes.
+bool ack_wire_ok(const uint8_t* p, size_t n)
+{
+    constexpr size_t kMaxAck = 4096;
+    if (n > kMaxAck || n < 24) return false;
+    size_t at = 24;
+    for (int s = 0; s < 2; ++s) {
+        if (n - at < 4) return false;
+        const uint32_t len = uint32_t(p[at]) << 24 | uint32_t(p[at + 1]) << 16 | uint32_t(p[at + 2]) << 8 | p[at + 3];
+        at += 4;
+        if (len < 1 || len > n - at || p[at + len - 1] != 0) return false;
+        at += len;
+    }
+    return at == n;
+}
+
+void LcmPublisher::on_ack_raw(const lcm_recv_buf_t* rbuf, const char*, void* user)
+{
+    auto* self = static_cast<LcmPublisher*>(user);
+    const auto* p = static_cast<const uint8_t*>(rbuf->data);
+    if (!ack_wire_ok(p, rbuf->data_size)) {
+        if (self->errors_++ < 10) std::fprintf(stderr, "dexmond: malformed ALARM_ACK (%u bytes), dropped\n", rbuf->data_size);
+        return;
+    }
+    dexmon_alarm_ack_t m;
+    std::memset(&m, 0, sizeof m);
+    if (dexmon_alarm_ack_t_decode(p, 0, int(rbuf->data_size), &m) < 0) {
+        if (self->errors_++ < 10) std::fprintf(stderr, "dexmond: ALARM_ACK of another type, dropped\n");
+        return;  // the fingerprint is checked before anything is allocated
+    }
+    on_ack(rbuf, nullptr, &m, user);
+    dexmon_alarm_ack_t_decode_cleanup(&m);
 }
 
 void LcmPublisher::on_ack(const void*, const char*, const void* msg, void* user)

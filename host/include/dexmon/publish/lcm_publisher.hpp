@@ -39,6 +39,7 @@ public:
     int64_t publish_errors() const { return errors_; }
 
 private:
+    static void on_ack_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     static void on_ack(const void* rbuf, const char* channel, const void* msg, void* user);
     void send(const std::string& channel, int n, int64_t trigger_rx_us);
     void subscribe();
@@ -54,5 +55,9 @@ private:
     int ack_head_ = 0, ack_count_ = 0;
     int64_t errors_ = 0;
 };
+
+// True if an encoded alarm_ack_t is safe to hand to lcm-gen's decoder: at most 4 KiB, both
+// strings within the buffer and NUL-terminated, nothing after them (fuzz findings 3 and 4).
+bool ack_wire_ok(const uint8_t* data, size_t size);
 
 } // namespace dexmon::publish
