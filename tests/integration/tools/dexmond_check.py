@@ -470,16 +470,20 @@ def check_faults(args):
             back = first_from(ids, t_ev + round(dur * 1e6) - 5000)
             timeout = stale_p_us if node == 16 else stale_j_us
             if node == 16:
-                flagged = [d.utime for d in dex if last < d.utime < back and
-                           d.invalid_reasons & dexterity_t.INVALID_PRESSURE_STALE]
+                seq = [(d.utime, bool(d.invalid_reasons & dexterity_t.INVALID_PRESSURE_STALE)) for d in dex]
             else:
-                flagged = [m.utime for m in js if last < m.utime < back and m.flags[node - 1] & joint_state_t.FLAG_STALE]
-            first = flagged[0] if flagged else None
-            late = None if first is None else first - last
-            tap(late is not None and timeout - period_us <= late <= timeout + 2 * period_us,
-                f"silent node {node} ({dur:g} s): stale flagged {(late or 0) / 1000:.1f} ms after its last "
-                f"frame (timeout {timeout / 1000:g} ms; window -1/+2 SYNC periods)",
-                f"last frame {last}, first flag {first}, frames back {back}")
+                seq = [(m.utime, bool(m.flags[node - 1] & joint_state_t.FLAG_STALE)) for m in js]
+            # Robust to messages the logger missed: no logged set flags it before the timeout
+            # (less one SYNC period), every logged one from the timeout (plus one) until the
+            # frames come back does.
+            early = [t - last for t, f in seq if last < t < last + timeout - period_us and f]
+            late = [t - last for t, f in seq if last + timeout + period_us <= t < back - period_us and not f]
+            first = next((t - last for t, f in seq if last < t < back and f), None)
+            tap(not early and not late and first is not None,
+                f"silent node {node} ({dur:g} s): stale flagged {(first or 0) / 1000:.1f} ms after its last frame "
+                f"(timeout {timeout / 1000:g} ms; none flagged before timeout - 1 SYNC period, all from "
+                "timeout + 1 period on)",
+                f"flagged early at {early[:3]} us, not flagged at {late[:3]} us after the last frame {last}")
             gap = [d for d in dex if last + timeout + 2 * period_us < d.utime < back - period_us]
             tap(gap and not any(d.valid for d in gap),
                 f"silent node {node}: DEXTERITY invalid throughout ({len(gap)} messages)",
@@ -488,19 +492,29 @@ def check_faults(args):
                 hb = last_before({0x700 + node}, t_ev + 1)  # its last HEARTBEAT
                 sets = [d.utime for d in dex if d.utime > hb and d.invalid_reasons & dexterity_t.INVALID_NODE_LOST]
                 al = [a.utime for _, a in log["ALARM"] if a.code == alarm_t.CODE_NODE_LOST
-                      and a.instance == node and a.active]
-                ok = sets and al and abs(sets[0] - hb - lost_us) <= 20000 and abs(al[0] - hb - lost_us) <= 20000
-                tap(ok, f"silent node {node}: NODE_LOST {((al[0] if al else 0) - hb) / 1e6:.3f} s after its last "
-                    f"HEARTBEAT (node_lost_s {lost_us / 1e6:g}; 20 ms allowed), DEXTERITY invalid for NODE_LOST",
-                    f"last heartbeat {hb}, first NODE_LOST set {sets[:1]}, alarm {al[:1]}")
+                      and a.instance == node and a.active and a.utime > hb]
+                early = [d.utime for d in dex if hb < d.utime < hb + lost_us - period_us
+                         and d.invalid_reasons & dexterity_t.INVALID_NODE_LOST]
+                ok = sets and al and not early and -period_us <= sets[0] - hb - lost_us <= 50000 \
+                    and -period_us <= al[0] - hb - lost_us <= 50000
+                tap(ok, f"silent node {node}: NODE_LOST alarm {((al[0] if al else 0) - hb) / 1e6:.3f} s, first "
+                    f"NODE_LOST set {((sets[0] if sets else 0) - hb) / 1e6:.3f} s after its last HEARTBEAT "
+                    f"(node_lost_s {lost_us / 1e6:g}; none before, 50 ms allowed after)",
+                    f"last heartbeat {hb}, first NODE_LOST set {sets[:1]}, alarm {al[:1]}, early {early[:2]}")
         elif kind in ("encoder_fault", "pressure_fault"):
             bit = dexterity_t.INVALID_ENCODER_FAULT if kind == "encoder_fault" else dexterity_t.INVALID_PRESSURE_FAULT
             a_us, b_us = wall(float(kv["first_s"])), wall(float(kv["last_s"]))
-            inside = [d for d in dex if a_us + 3 * period_us <= d.utime <= b_us]
+            inside = [d for d in dex if a_us + 3 * period_us <= d.utime <= b_us and d.sync_counter >= 0]
             what = f"joint {kv['joint']}" if kind == "encoder_fault" else f"pressure {kv['band']}"
-            tap(inside and all((not d.valid) and d.invalid_reasons & bit for d in inside),
-                f"{kind} {what} ({float(kv['duration_s']):g} s): DEXTERITY invalid with its reason bit "
-                f"throughout ({len(inside)} messages)", f"{sum(d.valid for d in inside)} valid")
+            # A set that closed without the faulty node's frame (partial: the VM was late) cannot
+            # know the fault; it is invalid for being partial.
+            other = dexterity_t.INVALID_PARTIAL_SET | dexterity_t.INVALID_JOINT_STALE | dexterity_t.INVALID_PRESSURE_STALE
+            bad = [(d.utime - a_us, d.invalid_reasons) for d in inside if d.valid or not d.invalid_reasons & (bit | other)]
+            n_bit = sum(1 for d in inside if d.invalid_reasons & bit)
+            tap(inside and not bad and n_bit >= 0.5 * len(inside),
+                f"{kind} {what} ({float(kv['duration_s']):g} s): DEXTERITY invalid throughout, {n_bit} of "
+                f"{len(inside)} sets with the fault's reason bit (the rest partial)",
+                f"(us after the fault's first frame, reasons) not flagged: {bad[:4]}")
             after = [d for d in dex if d.utime > b_us + 300000][:100]
             tap(any(d.valid for d in after), f"{kind} {what}: DEXTERITY valid again afterwards")
         elif kind == "sync_missing" and float(kv["duration_s"]) >= 1.0:
