@@ -91,7 +91,7 @@ printf 'start %s\nend %s\nspeed %s\nduration_s %s\n' "$start" "$end" "$speed" "$
 sleep 2  # the off-delays, a last STATUS
 # dexmond and the logger may still be working off a backlog on a busy machine.
 hz=$(getconf CLK_TCK)
-for i in $(seq 240); do
+for i in $(seq 80); do
   a=$(awk '{ print $14 + $15 }' "/proc/$daemon/stat"); sleep 0.5; b=$(awk '{ print $14 + $15 }' "/proc/$daemon/stat")
   (((b - a) * 200 <= 35 * hz)) && break  # < 35 % of a CPU: idle
   ((i % 10)) || say "dexmond still working off its backlog ($(((b - a) * 200 / hz)) % of a CPU)"

@@ -120,10 +120,10 @@ dxm_replay() {
 # DAEMON_RC), then the logger. The last line of dexmond's stderr goes to a TAP comment.
 dxm_stop() {
   local name=$1
-  wait_idle 120 "$DAEMON_PID" "$LOGGER_PID" || echo "# $name: dexmond/lcm-logger still busy after 120 s"
+  wait_idle 40 "$DAEMON_PID" "$LOGGER_PID" || echo "# $name: dexmond/lcm-logger still busy after 40 s (the VM cannot keep up)"
   DAEMON_RC=0
   bg_stop "$DAEMON_PID" TERM || DAEMON_RC=$?
-  wait_idle 60 "$LOGGER_PID" || true
+  wait_idle 20 "$LOGGER_PID" || true
   sleep 0.5  # > the logger's flush interval
   bg_stop "$LOGGER_PID" INT || true
   echo "# $(tail -n 1 "$T/$name.err")"
