@@ -131,6 +131,10 @@ def main():
     print("\nI_mean per pressure plateau (" + oil + " oil, posture q_typ = (0, 30, -30, 0, 45, 0) deg at rest)\n")
     print(table)
     print("\n" + foot)
+    if st is not None and (st.kernel_drops or st.sample_sets_partial > 0.05 * max(st.sample_sets, 1)):
+        print(f"\nWARNING: dexmond did not keep up with the bus here ({st.kernel_drops} frames dropped by its "
+              f"socket, {st.sample_sets_partial} of {st.sample_sets} sets partial): the CPU is too busy for "
+              "real time (in the TCG micro-VM, other VMs running); the table uses the valid sets only.")
     with open(os.path.join(args.out, "plateaus.md"), "w") as fo:
         fo.write(table + "\n\n" + foot + "\n")
     with open(os.path.join(args.out, "plateaus.csv"), "w", newline="") as fo:
