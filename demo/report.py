@@ -72,7 +72,8 @@ def main():
     if not dex:
         sys.exit("report: no DEXTERITY in the log")
     sets = [d for d in dex if d.utime in js]
-    t0 = sets[0].utime if sets else dex[0].utime
+    real = [d.utime for d in sets if d.sync_counter >= 0]
+    t0 = min(real) if real else dex[0].utime  # the first sample set (not a snapshot before it)
     rec = lambda u: (u - t0) / 1e6 * args.speed  # recording time, s
     paper = paper_table()
     oil = dex[-1].oil
