@@ -6,7 +6,9 @@
 #   -k / DEXMON_KEEP_TMP=1 keeps each test's temp dir. Every test gets "vcan0" as $1 and
 #   prints TAP lines; a script that exits non-zero without a "not ok" line is reported as
 #   "not ok - <script> exited N". A VM that cannot boot is "not ok - vm boot: <reason>".
-# Env: DEXMON_ITEST_TIMEOUT (per script, s, default 300), DEXMON_VM_TIMEOUT (whole VM, 900).
+# Env: DEXMON_ITEST_TIMEOUT (per script, s, default 300); DEXMON_VM_TIMEOUT (whole VM, default
+# 120 + scripts x per-script timeout: a guard against a hung guest that never cuts a script
+# its own timeout would let finish).
 # If the VM dies or times out, each script it did not finish gets its own "not ok" line.
 set -euo pipefail
 # All in one function: bash parses it whole before running, so editing this file while a
@@ -74,7 +76,9 @@ main() {
   trap 'rm -f "$reason" "$log"' EXIT
   echo "# host kernel has no vcan: running inside the CAN micro-VM"
   set +e
-  vcan_scripts/vm/run.sh --timeout "${DEXMON_VM_TIMEOUT:-900}" --reason-file "$reason" -- \
+  local scripts=("$here"/test_*.sh)
+  vcan_scripts/vm/run.sh --timeout "${DEXMON_VM_TIMEOUT:-$((120 + ${#scripts[@]} * ${DEXMON_ITEST_TIMEOUT:-300}))}" \
+    --reason-file "$reason" -- \
     bash tests/integration/run.sh ${filter:+"$filter"} | tee "$log"
   rc=${PIPESTATUS[0]}
   set -e
