@@ -12,11 +12,11 @@ $(DXM_ACK_AGENT): $(call obj,tests/integration/tools/dxm_ack_agent.c) $(LCM_C_LI
 # Windows (seconds of the recording) kept in each excerpt; dxm_excerpt.py joins them so that
 # every E2E and SYNC counter stays continuous (ends move to the next start +- k x 2.4 s).
 # Tanks: each plateau's rest (7.5, 40, 70, 102 s), the 45 MPa fast test and the ramps where
-# DEXTERITY_LOW changes for 22# oil, a 110 MPa dash for the others, and (22#) a jump back to
+# DEXTERITY_LOW changes for 22# oil, a 110 MPa dash for the others (about 1 s each), and (22#) a jump back to
 # the 1 m plateau so that both alarm levels clear. Faults: every injected event, whole.
 EXCERPT_WINDOWS_tank_hydraulic_22 := 7.5:10 40:42.5 45.5:48.5 60:62.5 70:72.5 92:94.5 102:104.5 7.5:10
-EXCERPT_WINDOWS_tank_hydraulic_10 := 7.5:10 40:42.5 70:72.5 102:104.5 105:107.5
-EXCERPT_WINDOWS_tank_synthetic    := 7.5:10 40:42.5 70:72.5 102:104.5 105:107.5
+EXCERPT_WINDOWS_tank_hydraulic_10 := 8:9 40:41 70:71 102:103 105:106.5
+EXCERPT_WINDOWS_tank_synthetic    := 8:9 40:41 70:71 102:103 105:106.5
 EXCERPT_WINDOWS_faults            := 4:16 19.5:25 27.5:29 31.5:32.5 35.5:42.5 44.5:49
 ITEST_EXCERPT_NAMES := tank_hydraulic_22 tank_hydraulic_10 tank_synthetic faults
 ITEST_EXCERPT_LOGS  := $(patsubst %,$(ITEST_EXCERPTS)/%.log,$(ITEST_EXCERPT_NAMES))

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# dexmond live on vcan: `ip link set IFACE down` in the middle of a replay, `up` 3 s later.
+# dexmond live on vcan: `ip link set IFACE down` in the middle of a replay, `up` 2.5 s later.
 # dexmond reports it (CAN_INTERFACE_DOWN alarm active then cleared, STATUS interface_reopens,
 # its stderr), keeps publishing (invalid) DEXTERITY while the bus is gone, reopens the
 # socket and publishes valid DEXTERITY again once frames flow after `up`; it never exits.
@@ -17,12 +17,12 @@ cfg=$T/link.yaml
 dxm_config "$cfg"
 src=$T/src.log
 dxm_log "$excerpt" "$src"
-# The first 9 s of the 22# excerpt (the 1 m and 45 MPa rests); after `up` its second part.
+# The first 6 s of the 22# excerpt (the 1 m and 45 MPa rests); after `up` 5..7 s of it.
 cut_log() {  # FROM_S TO_S: the frames FROM_S..TO_S after the first
   awk -F'[(.)]' -v a="$1" -v b="$2" 'NR == 1 { s0 = $2; u0 = $3 } { t = ($2 - s0) + ($3 - u0) / 1e6 } t >= a && t < b' "$src"
 }
-cut_log 0 "$((9 * STRETCH))" > "$T/a.log"
-cut_log "$((6 * STRETCH))" "$((9 * STRETCH))" > "$T/b.log"
+cut_log 0 "$((6 * STRETCH))" > "$T/a.log"
+cut_log "$((5 * STRETCH))" "$((7 * STRETCH))" > "$T/b.log"
 wall_us() { date +%s%6N; }
 
 if ! dxm_start link "$cfg" "$url" --iface "$iface"; then
@@ -32,10 +32,10 @@ if ! dxm_start link "$cfg" "$url" --iface "$iface"; then
 fi
 bg_start "${PIN_TX[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" "$T/a.log" "$iface" > "$T/play_a.out" 2>&1
 play=$BG_PID
-sleep 3
+sleep 2
 echo "down_us $(wall_us)" > "$T/events"
 ip link set dev "$iface" down
-sleep 3
+sleep 2.5
 echo "up_us $(wall_us)" >> "$T/events"
 ip link set dev "$iface" up
 rc=0

@@ -8,9 +8,11 @@
 # has all) exit 2 with one message naming the file, the line marked "# BAD" and the field;
 # SIGHUP with a bad YAML keeps the old configuration and the daemon running.
 # Exit statuses are checked to be 0 or 2, never >= 128 (a signal).
-# usage: test_dexmond_bad_input.sh [iface]   (iface unused: replays from files)
+# Nothing here needs a CAN bus, so it runs on the host, natively, from pytest
+# (tests/py/test_dexmond_bad_input.py), not in the VM: it would cost two minutes there.
+# usage: tests/integration/tools/dexmond_bad_input.sh   (TAP lines; exit 1 if any failed)
 set -euo pipefail
-source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/../lib.sh"
 source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"
 dexmond=$DXM_OUT/bin/dexmond
 require_file "$dexmond"
