@@ -56,3 +56,14 @@ fuzz: $(patsubst %,$(FUZZ_OUT)/bin/fuzz_%,$(FUZZ_TARGETS))
 	FUZZ_OUT=$(FUZZ_OUT) fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 -include $(shell find $(FUZZ_OUT)/obj -name '*.d' 2>/dev/null)
+
+# Regression tests of the findings (tests/unit/test_fuzz_regressions.cpp, built by tests/build.mk).
+TEST_LIBS_test_fuzz_regressions   := $(DEXMON_MODEL_LIB)
+TEST_LDLIBS_test_fuzz_regressions := $(DEXMON_MODEL_LDLIBS)
+$(call obj,tests/unit/test_fuzz_regressions.cpp): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
+
+# SAN=1: every sanitized program make runs shares fuzz/lsan.supp (third-party leaks only, each
+# with a reproducer in fuzz/findings/), e.g. urdfdom's leak when a test loads a cyclic URDF.
+ifeq ($(SAN),1)
+export LSAN_OPTIONS := suppressions=$(CURDIR)/fuzz/lsan.supp:print_suppressions=0$(if $(LSAN_OPTIONS),:$(LSAN_OPTIONS))
+endif
