@@ -10,7 +10,8 @@ $(DXM_ACK_AGENT): $(call obj,tests/integration/tools/dxm_ack_agent.c) $(LCM_C_LI
 	$(CC) $(LDFLAGS) -o $@ $^ -llcm
 
 # Windows (seconds of the recording) kept in each excerpt; dxm_excerpt.py joins them so that
-# every E2E and SYNC counter stays continuous (ends move to the next start +- k x 2.4 s).
+# every E2E and SYNC counter stays continuous (ends move to the next start +- k x 2.4 s);
+# timestamps floored to 1 ms, so canplayer sends each SYNC burst back to back.
 # Tanks: each plateau's rest (7.5, 40, 70, 102 s), the 45 MPa fast test and the ramps where
 # DEXTERITY_LOW changes for 22# oil, a 110 MPa dash for the others (about 1 s each), and (22#) a jump back to
 # the 1 m plateau so that both alarm levels clear. Faults: every injected event, whole.
@@ -23,7 +24,7 @@ ITEST_EXCERPT_LOGS  := $(patsubst %,$(ITEST_EXCERPTS)/%.log,$(ITEST_EXCERPT_NAME
 
 $(ITEST_EXCERPTS)/%.log: tests/data/%.log.gz tests/integration/tools/dxm_excerpt.py demo/build.mk | $(DEPS_STAMP)
 	@mkdir -p $(@D)
-	$(PYTHON) tests/integration/tools/dxm_excerpt.py $< $@ $(@:.log=.json) $(EXCERPT_WINDOWS_$*)
+	$(PYTHON) tests/integration/tools/dxm_excerpt.py --quantize-us 1000 $< $@ $(@:.log=.json) $(EXCERPT_WINDOWS_$*)
 
 TEST_DEPS += $(DXM_ACK_AGENT) $(ITEST_EXCERPT_LOGS)
 

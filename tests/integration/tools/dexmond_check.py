@@ -239,15 +239,15 @@ def check_tank(args):
                f"{len(dex)} DEXTERITY, {len(log['STATUS'])} STATUS"):
         return
     period_us = round(float(cfg["bus.sync_period_s"]) * 1e6)
-    # Every sample set reached the log: JOINT_STATE per set, DEXTERITY per set (decimation 1)
-    # plus the invalid snapshots published while no set forms.
-    tap(len(js) == st.sample_sets, "every sample set's JOINT_STATE is in the log",
-        f"{len(js)} JOINT_STATE logged, STATUS says {st.sample_sets} sets")
+    # Everything reached the log: a JOINT_STATE and (decimation 1) a DEXTERITY per evaluation
+    # (each sample set, and each invalid snapshot published while no set forms).
+    tap(len(js) == st.evaluations, "every evaluation's JOINT_STATE is in the log",
+        f"{len(js)} JOINT_STATE logged, STATUS says {st.evaluations} evaluations: lcm-logger missed some")
     by_t = {m.utime: m for _, m in js}
     sets = [m for _, m in dex if m.utime in by_t]
-    tap(len(sets) == len(js) and len(dex) - len(sets) == st.evaluations - st.sample_sets,
-        "one DEXTERITY per sample set (same utime), the rest are the snapshots",
-        f"{len(dex)} DEXTERITY, {len(sets)} matching a set, {st.evaluations} evaluations")
+    tap(len(sets) == len(js) == len(dex) == st.evaluations,
+        "one DEXTERITY per JOINT_STATE (same utime)",
+        f"{len(dex)} DEXTERITY, {len(sets)} matching a JOINT_STATE, {st.evaluations} evaluations")
     valid = [d for d in sets if d.valid]
     tap(st.frames_total == args.frames, f"dexmond read all {args.frames} replayed frames",
         f"frames_total {st.frames_total}, kernel drops {st.kernel_drops}")

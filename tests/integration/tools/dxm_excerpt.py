@@ -10,7 +10,11 @@ multiple of 2.4 s, cut 1.9 ms after a 20 ms grid point (between a SYNC burst and
 SYNC, after the PRESSURE frame), is invisible to the receiver's E2E check. The tool checks
 that on the output (and fails if a join shows a counter step other than +1).
 
-usage: dxm_excerpt.py IN.log[.gz] OUT.log OUT.json START:END [START:END ...]
+usage: dxm_excerpt.py [--quantize-us Q] IN.log[.gz] OUT.log OUT.json START:END [START:END ...]
+  --quantize-us Q: floor every output timestamp to a multiple of Q us (e.g. 1000). A SYNC
+  and the frames that follow it then share a timestamp and canplayer sends them back to back
+  instead of sleeping between them: in a slow VM each of those sleeps can outlast the 3 ms
+  a receiver waits for a sample set. The SYNC period stays 2 ms.
   START/END: seconds after the recording's epoch (its first timestamp, floored to 1 s);
   each END is moved to the nearest join point (START of the next window + k x 2.4 s).
 OUT.json: {"epoch_us", "windows": [{"src_start_s", "src_end_s", "out_start_s", "out_end_s"}],
@@ -60,6 +64,10 @@ def frame_id_counter(rest):
 
 
 def main(argv):
+    quantum = 1
+    if len(argv) > 2 and argv[1] == "--quantize-us":
+        quantum = int(argv[2])
+        argv = argv[:1] + argv[3:]
     if len(argv) < 5:
         sys.exit(__doc__)
     src, out_log, out_json = argv[1:4]
@@ -142,13 +150,14 @@ def main(argv):
     ids = {}
     with open(out_log, "w") as f:
         for t, rest in out:
+            t = t // quantum * quantum
             f.write(f"({t // 1_000_000}.{t % 1_000_000:06d}){rest}\n")
             can_id = rest.split()[1].split("#", 1)[0]
             ids[f"0x{int(can_id, 16):03X}"] = ids.get(f"0x{int(can_id, 16):03X}", 0) + 1
     for m in meta:
         del m["first_frame"]
     with open(out_json, "w") as f:
-        json.dump({"source": src, "epoch_us": epoch_us, "windows": meta, "frames": len(out),
+        json.dump({"source": src, "epoch_us": epoch_us, "quantum_us": quantum, "windows": meta, "frames": len(out),
                    "frames_id": dict(sorted(ids.items()))}, f, indent=1)
 
 
