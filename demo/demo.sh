@@ -31,12 +31,15 @@ awk -v s="$speed" 'BEGIN { exit !(s > 0 && s <= 100) }' || { say "DEMO_SPEED=$sp
 rm -rf "$out"
 mkdir -p "$out"
 
-# The log canplayer plays: plain text, timestamps divided by the speed (microsecond exact).
+# The log canplayer plays: plain text, timestamps divided by the speed and floored to 1 ms,
+# so each SYNC and the frames after it go out back to back (canplayer sleeps before every
+# later timestamp; in the slow VM those sleeps can outlast the 3 ms a sample set may take).
 case $log in *.gz) cat_log() { zcat "$log"; } ;; *) cat_log() { cat "$log"; } ;; esac
 cat_log | awk -v s="$speed" -F'[(.)]' '
   /^\(/ { us = $2 * 1000000 + $3
           if (!n++) first = us
           t = first + int((us - first) / s + 0.5)
+          t = t - t % 1000
           rest = substr($0, index($0, ")") + 1)
           printf "(%d.%06d)%s\n", int(t / 1000000), t % 1000000, rest
           last = us }
