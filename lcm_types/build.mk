@@ -16,7 +16,8 @@ $(LCM_STAMP): $(LCM_SRC) | $(DEPS_STAMP)
 	        --cpp --cpp-std c++11 --cpp-hpath $(LCM_GEN)/cpp \
 	        --python --ppath $(LCM_GEN)/python --java --jpath $(LCM_GEN)/java $(LCM_SRC)
 	touch $@
-$(LCM_C_SRCS): $(LCM_STAMP) ;
+# Order-only: the files are newer than nothing but the stamp, which is touched after them.
+$(LCM_C_SRCS): | $(LCM_STAMP) ;
 
 # lcm-gen's C has unused parameters; that is its code, not ours.
 $(call obj,$(LCM_C_SRCS)): CFLAGS += -Wno-unused-parameter
