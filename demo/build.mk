@@ -16,8 +16,8 @@ $(DXM_ACK_AGENT): $(call obj,tests/integration/tools/dxm_ack_agent.c) $(LCM_C_LI
 # DEXTERITY_LOW changes for 22# oil, a 110 MPa dash for the others (about 1 s each), and (22#) a jump back to
 # the 1 m plateau so that both alarm levels clear. Faults: every injected event, whole.
 EXCERPT_WINDOWS_tank_hydraulic_22 := 7.5:10 40:42.5 45.5:48.5 60:62.5 70:72.5 92:94.5 102:104.5 7.5:10
-EXCERPT_WINDOWS_tank_hydraulic_10 := 8:9 40:41 70:71 102:103 105:106.5
-EXCERPT_WINDOWS_tank_synthetic    := 8:9 40:41 70:71 102:103 105:106.5
+EXCERPT_WINDOWS_tank_hydraulic_10 := 5:9 40:41 70:71 102:103 105:106.5
+EXCERPT_WINDOWS_tank_synthetic    := 5:9 40:41 70:71 102:103 105:106.5
 EXCERPT_WINDOWS_faults            := 4:16 19.5:25 27.5:29 31.5:32.5 35.5:42.5 44.5:49
 ITEST_EXCERPT_NAMES := tank_hydraulic_22 tank_hydraulic_10 tank_synthetic faults
 ITEST_EXCERPT_LOGS  := $(patsubst %,$(ITEST_EXCERPTS)/%.log,$(ITEST_EXCERPT_NAMES))
