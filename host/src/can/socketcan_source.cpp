@@ -78,9 +78,13 @@ public:
             }
         }
         pollfd p{fd_, POLLIN, 0};
-        int pr = poll(&p, 1, timeout_ms);
+        int pr = poll(&p, 1, backlog_ ? 0 : timeout_ms);
         if (pr <= 0) {
-            if (pr == 0) idle_check();
+            if (pr == 0) {
+                backlog_ = false;
+                drained_us_ = realtime_us(); // nothing queued at the end of the wait
+                idle_check();
+            }
             return 0;
         }
         if (max > kBatch) max = kBatch;
@@ -89,9 +93,12 @@ public:
             msgs_[i].msg_hdr.msg_controllen = sizeof ctrl_[i];
             msgs_[i].msg_hdr.msg_flags = 0;
         }
+        int64_t asked_us = realtime_us();
         int n = recvmmsg(fd_, msgs_, unsigned(max), MSG_DONTWAIT, nullptr);
         if (n < 0) {
             int e = errno;
+            backlog_ = false;
+            drained_us_ = asked_us;
             if (e == EAGAIN || e == EWOULDBLOCK || e == EINTR) return 0;
             if (e == ENETDOWN || e == ENODEV || e == ENXIO) {
                 link_lost(e == ENETDOWN ? "interface down (ENETDOWN)" : "interface gone (ENODEV)");
@@ -128,14 +135,27 @@ public:
                 }
             }
             if (f.rx_us == 0) f.rx_us = realtime_us();
+            if (f.rx_us > last_rx_us_) last_rx_us_ = f.rx_us;
             ++k;
         }
+        // A full batch may leave frames queued: until a batch comes back short, "now" is the
+        // newest frame read, so no deadline overtakes a frame still in the socket.
+        backlog_ = unsigned(n) == unsigned(max);
+        if (!backlog_) drained_us_ = asked_us;
         stats_.frames_read += int64_t(k);
         last_rx_mono_us_ = mono_us();
         return k;
     }
 
-    int64_t now_us() const override { return realtime_us() - kGuardUs; }
+    int64_t now_us() const override
+    {
+        if (fd_ < 0) return realtime_us() - kGuardUs; // link down: time runs on, inputs go stale
+        if (backlog_) return last_rx_us_;
+        // every frame timestamped before the socket was last seen empty has been read; the
+        // guard covers the kernel's stamp-to-queue gap
+        int64_t t = realtime_us();
+        return (t < drained_us_ ? t : drained_us_) - kGuardUs;
+    }
     const SourceStats& stats() const override { return stats_; }
     const std::string& name() const override { return name_; }
 
@@ -194,6 +214,8 @@ private:
         reported_down_ = false;
         backoff_us_ = kBackoffMinUs;
         last_rx_mono_us_ = last_check_mono_us_ = mono_us();
+        drained_us_ = realtime_us();
+        backlog_ = false;
         if (first) std::fprintf(stderr, "dexmond: %s: listening (listen-only, %d ids filtered)\n", iface_.c_str(), state::kNumIds);
         return true;
     }
@@ -256,6 +278,9 @@ private:
     int64_t backoff_us_ = kBackoffMinUs, retry_at_us_ = 0;
     int64_t last_rx_mono_us_ = 0, last_check_mono_us_ = 0;
     bool reported_down_ = false;
+    bool backlog_ = false;       // the last recvmmsg filled its batch: more may be queued
+    int64_t last_rx_us_ = 0;     // newest kernel rx time read, us since epoch
+    int64_t drained_us_ = 0;     // wall time the socket was last seen empty, us since epoch
     mmsghdr msgs_[kBatch] = {};
     iovec iov_[kBatch] = {};
     can_frame frames_[kBatch] = {};

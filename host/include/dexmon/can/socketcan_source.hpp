@@ -24,8 +24,10 @@ namespace dexmon::can {
 // found not IFF_UP (checked each second while idle) -> close, stats().interface_up = false,
 // one stderr line; reopen attempts after 100 ms, doubling to 1 s; on success
 // stats().reopens += 1 and one stderr line. kernel_drops adds up over reopened sockets.
-// now_us() is CLOCK_REALTIME minus 1 ms (a guard so a frame still queued in the socket is
-// not overtaken by the daemon's deadlines).
+// now_us() never runs ahead of a frame still queued in the socket: after a full batch it is
+// the newest rx time read; otherwise the wall time the socket was last seen empty (a poll
+// timeout or a short batch), minus 1 ms for the kernel's stamp-to-queue gap. With the link
+// down it is the wall clock minus 1 ms, so inputs go stale.
 std::unique_ptr<FrameSource> open_socketcan(const std::string& iface);
 
 } // namespace dexmon::can
