@@ -185,8 +185,11 @@ int main(int argc, char** argv)
         core.advance(src->now_us());
         if (pub->poll_incoming() > 0) {
             dexmon::publish::Ack a;
-            while (pub->pop_ack(a)) {
-                int k = core.ack(a.code, a.instance, src->now_us());
+            // live: an ack takes effect at its receive time on the bus time line (after the
+            // frames received before it); a replay applies it at once, at the log's time
+            bool live = !args.iface.empty();
+            while (pub->pop_ack(a, live ? src->now_us() : INT64_MAX)) {
+                int k = core.ack(a.code, a.instance, live ? a.recv_us : src->now_us());
                 std::fprintf(stderr, "dexmond: ALARM_ACK code %d instance %d by '%s': %d alarm(s) acknowledged\n",
                              int(a.code), int(a.instance), a.operator_name, k);
             }

@@ -84,23 +84,22 @@ void LcmPublisher::on_ack_raw(const lcm_recv_buf_t* rbuf, const char*, void* use
         if (self->errors_++ < 10) std::fprintf(stderr, "dexmond: ALARM_ACK of another type, dropped\n");
         return;  // the fingerprint is checked before anything is allocated
     }
-    on_ack(rbuf, nullptr, &m, user);
+    self->push_ack(m, rbuf->recv_utime);
     dexmon_alarm_ack_t_decode_cleanup(&m);
 }
 
-void LcmPublisher::on_ack(const void*, const char*, const void* msg, void* user)
+void LcmPublisher::push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us)
 {
-    auto* self = static_cast<LcmPublisher*>(user);
-    const auto* m = static_cast<const dexmon_alarm_ack_t*>(msg);
-    if (self->ack_count_ == kAcks) {
-        std::fprintf(stderr, "dexmond: ALARM_ACK queue full, ack of code %d dropped\n", m->code);
+    if (ack_count_ == kAcks) {
+        std::fprintf(stderr, "dexmond: ALARM_ACK queue full, ack of code %d dropped\n", m.code);
         return;
     }
-    Ack& a = self->acks_[(self->ack_head_ + self->ack_count_) % kAcks];
-    a.code = m->code;
-    a.instance = m->instance;
-    std::snprintf(a.operator_name, sizeof a.operator_name, "%s", m->operator_name ? m->operator_name : "");
-    ++self->ack_count_;
+    Ack& a = acks_[(ack_head_ + ack_count_) % kAcks];
+    a.code = m.code;
+    a.instance = m.instance;
+    a.recv_us = recv_us;
+    std::snprintf(a.operator_name, sizeof a.operator_name, "%s", m.operator_name ? m.operator_name : "");
+    ++ack_count_;
 }
 
 int LcmPublisher::fileno() const { return lcm_get_fileno(lcm_); }
@@ -112,9 +111,9 @@ int LcmPublisher::poll_incoming()
     return ack_count_;
 }
 
-bool LcmPublisher::pop_ack(Ack& out)
+bool LcmPublisher::pop_ack(Ack& out, int64_t not_after_us)
 {
-    if (ack_count_ == 0) return false;
+    if (ack_count_ == 0 || acks_[ack_head_].recv_us > not_after_us) return false;
     out = acks_[ack_head_];
     ack_head_ = (ack_head_ + 1) % kAcks;
     --ack_count_;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dexmon/publish/sink.hpp"
+#include "dexmon_alarm_ack_t.h"
 
 typedef struct _lcm_t lcm_t;
 
@@ -14,6 +15,7 @@ struct Ack {
     int32_t code;      // alarm_t.CODE_*, -1 = every alarm
     int32_t instance;  // -1 = every instance
     char operator_name[64];
+    int64_t recv_us;   // LCM receive time (wall clock), us since epoch
 };
 
 class LcmPublisher final : public Sink {
@@ -28,8 +30,10 @@ public:
     int fileno() const;
     // Handle pending incoming messages (acks) without blocking; returns how many acks wait.
     int poll_incoming();
-    // Pop one received ack; false when none.
-    bool pop_ack(Ack& out);
+    // Pop the oldest received ack if it was received at or before not_after_us (a live
+    // daemon still working off a backlog applies an ack where it falls in the bus time
+    // line, not ahead of the frames before it); false when none is due.
+    bool pop_ack(Ack& out, int64_t not_after_us);
 
     void joint_state(const dexmon_joint_state_t& m, int64_t trigger_rx_us) override;
     void dexterity(const dexmon_dexterity_t& m, int64_t trigger_rx_us) override;
@@ -40,7 +44,7 @@ public:
 
 private:
     static void on_ack_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
-    static void on_ack(const void* rbuf, const char* channel, const void* msg, void* user);
+    void push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us);
     void send(const std::string& channel, int n, int64_t trigger_rx_us);
     void subscribe();
 
