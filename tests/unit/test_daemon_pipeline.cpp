@@ -335,7 +335,7 @@ void test_daemon_pipeline_stale_joint_invalid(void** state)
 }
 
 // 110 MPa: I_mean 0.122 m is below both levels: warning (#1) and critical (#2) go active
-// exactly 200 ms after the first valid set; ack of #2 -> ACKED; the pressure falls to
+// exactly 200 ms after the first valid set's SYNC (value alarms run on sample instants); ack of #2 -> ACKED; the pressure falls to
 // 10 MPa (I_mean ~0.47 m): both clear 1 s later, #1 -> RTN_UNACKED, #2 -> NORMAL.
 void test_daemon_pipeline_dexterity_low_alarm(void** state)
 {
@@ -344,22 +344,22 @@ void test_daemon_pipeline_dexterity_low_alarm(void** state)
     Arm arm;
     arm.pressure_mpa = 110.0;
     fx.run(arm, 250); // to T0 + 0.5 s
-    // first valid set: the one of period 1 (pressure arrived at T0+1400); it closes at
-    // T0 + 2000 + 600; the alarms are updated at close times 2000 us apart
-    int64_t first_valid_close = T0 + 2000 + 600;
+    // first valid set: the one of period 1 (pressure arrived at T0+1400), SYNC at T0 + 2000
+    // (it closes 600 us later); the alarms are updated at SYNC times 2000 us apart
+    int64_t first_valid = T0 + 2000;
     assert_true(fx.rec.dex[1].valid);
     assert_true(fx.rec.dex[1].i_mean < 0.15);
     for (int inst : {1, 2}) {
         assert_int_equal(int(fx.core->alarm_state(DEX_LOW, inst)), 1);
-        assert_true(fx.core->alarm_changed_us(DEX_LOW, inst) == first_valid_close + 200000);
+        assert_true(fx.core->alarm_changed_us(DEX_LOW, inst) == first_valid + 200000);
     }
     assert_int_equal(fx.core->ack(DEX_LOW, 2, T0 + 500000), 1);
     assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 2)), 2); // ACKED
     assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 1)), 1); // still UNACKED
     arm.pressure_mpa = 10.0; // from the next PRESSURE frame, at T0 + 500000 + 1400
     fx.run(arm, 750);        // to T0 + 2 s
-    // the first set closed after that frame: period 250's, closed at T0 + 500000 + 2000 + 600
-    int64_t clear_from = T0 + 500000 + 2000 + 600;
+    // the first set closed after that frame: period 250's, its SYNC at T0 + 500000 + 2000
+    int64_t clear_from = T0 + 500000 + 2000;
     assert_true(fx.core->alarm_changed_us(DEX_LOW, 1) == clear_from + 1000000);
     assert_true(fx.core->alarm_changed_us(DEX_LOW, 2) == clear_from + 1000000);
     assert_int_equal(int(fx.core->alarm_state(DEX_LOW, 1)), 3); // RTN_UNACKED

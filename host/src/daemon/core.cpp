@@ -278,9 +278,12 @@ void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
         last_set_us_ = t;
         log_sync_mode(t);
     }
+    // the sample instant (SYNC rx time): a node is lost for a set when it was lost at the
+    // instant the set samples; a set completed late is not blamed for time after it
+    const int64_t ts = s.t_us > 0 ? s.t_us : t;
     uint32_t reasons = s.invalid_reasons;
     for (int n = 0; n < state::kNumNodes; ++n)
-        if (bus_.node_lost(n, t)) reasons |= state::kInvalidNodeLost;
+        if (bus_.node_lost(n, ts)) reasons |= state::kInvalidNodeLost;
 
     for (int j = 0; j < kJoints; ++j) {
         in_.q_rad[j] = s.joints[size_t(j)].q_rad;
@@ -349,29 +352,30 @@ void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
         last_pub_valid_ = valid;
     }
 
-    // value alarms
+    // value alarms, at the sample instant too: a set completed late by a busy bus or a
+    // lagging process does not shift when the condition began
     if (valid) {
-        update(i_dex_warn_, res_.i_mean_m, t);
-        update(i_dex_crit_, res_.i_mean_m, t);
+        update(i_dex_warn_, res_.i_mean_m, ts);
+        update(i_dex_crit_, res_.i_mean_m, ts);
         for (int j = 0; j < kJoints; ++j) {
             double dry = res_.tau_mod_dry_nm[j];
-            update(i_torque_ + j, dry > 0 ? res_.tau_mod_nm[j] / dry : 0.0, t);
+            update(i_torque_ + j, dry > 0 ? res_.tau_mod_nm[j] / dry : 0.0, ts);
         }
         double r_m = manip_min_ > 0 ? (res_.manipulability_m3 > 0 ? manip_min_ / res_.manipulability_m3
                                                                   : std::numeric_limits<double>::infinity())
                                     : 0.0;
         double r_c = res_.condition_number / cond_max_;
-        update(i_singular_, std::max(r_m, r_c), t);
+        update(i_singular_, std::max(r_m, r_c), ts);
     } else {
-        update_invalid(i_dex_warn_, t);
-        update_invalid(i_dex_crit_, t);
-        for (int j = 0; j < kJoints; ++j) update_invalid(i_torque_ + j, t);
-        update_invalid(i_singular_, t);
+        update_invalid(i_dex_warn_, ts);
+        update_invalid(i_dex_crit_, ts);
+        for (int j = 0; j < kJoints; ++j) update_invalid(i_torque_ + j, ts);
+        update_invalid(i_singular_, ts);
     }
     if (s.pressure_seen && !s.pressure_stale && !s.pressure_fault)
-        update(i_depth_, s.pressure_pa * 1e-6, t);
+        update(i_depth_, s.pressure_pa * 1e-6, ts);
     else
-        update_invalid(i_depth_, t);
+        update_invalid(i_depth_, ts);
 }
 
 void Core::alarm_tick(int64_t t) noexcept

@@ -30,9 +30,13 @@ namespace dexmon::daemon {
 // JOINT_STATE every set and DEXTERITY every dexterity_decimation-th set and whenever its
 // validity changes. DEXTERITY.valid is false, with invalid_reasons set, while any input is
 // stale or faulted: a joint stale or never seen, encoder fault, pressure stale / faulted /
-// never seen, partial set, joint outside its URDF limits, any node lost.
+// never seen, partial set, joint outside its URDF limits, any node lost at the set's
+// sample instant (its SYNC rx time, t_us).
 //
-// Alarms (instance: joint 1..6, node id 1..6 / 16, or as given; values in the unit given):
+// Alarms (instance: joint 1..6, node id 1..6 / 16, or as given; values in the unit given).
+// The value alarms below (DEXTERITY_LOW to DEPTH_RATING) run on each set's sample instant
+// (t_us), not its close time: a set completed late by a busy bus or a lagging process does
+// not move when a condition began; the rest run on the alarm tick's time.
 //   DEXTERITY_LOW [1] warning (< warning_m), [2] critical (< critical_m): I_mean, m, LOW,
 //       deadband/delays of the YAML; updated on every sample set with valid dexterity;
 //       an invalid set calls update_invalid (delays restart, state held; see alarm.hpp).
