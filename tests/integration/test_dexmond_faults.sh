@@ -13,14 +13,6 @@
 # usage: test_dexmond_faults.sh [iface]   (default vcan0; run by tests/integration/run.sh)
 set -euo pipefail
 source "$(dirname "$0")/lib.sh"
-# Inside the TCG micro-VM on a 2-core host dexmond does not keep up with the 500 Hz bus in
-# real time (kernel drops and missing sets seen at host load 4-8), so this live test runs only
-# on a host with vcan or when asked for (DEXMON_ITEST_LIVE=1). The same checks run on the
-# recordings without a bus in tests/py/test_dexmond_replay.py, which make test always runs.
-if [ "${DEXMON_VM:-}" = 1 ] && [ "${DEXMON_ITEST_LIVE:-0}" != 1 ]; then
-  echo "ok - dexmond_faults live over vcan # SKIP dexmond at 500 Hz real time does not keep up in the TCG micro-VM (kernel drops); covered without a bus by tests/py/test_dexmond_replay.py; DEXMON_ITEST_LIVE=1 runs it"
-  exit 0
-fi
 iface=${1:-vcan0}
 require_iface "$iface"
 source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"

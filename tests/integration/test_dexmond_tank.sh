@@ -7,20 +7,12 @@
 # and RTN_UNACKED -> NORMAL.
 # Real time: the replay keeps the recording's pace (dexmond's clock is the kernel's rx
 # time; DEXMON_ITEST_STRETCH=K replays K times slower with the YAML's time constants
-# stretched alike: tests/integration/tools/dexmond_lib.sh). The replayed logs are excerpts (demo/build.mk: plateau rests, the alarm changes)
+# stretched alike, K = 2 by default inside the TCG VM: tests/integration/tools/dexmond_lib.sh). The replayed logs are excerpts (demo/build.mk: plateau rests, the alarm changes)
 # joined with continuous counters, ~20 s each; DEXMON_ITEST_FULL=1 replays the whole
 # recordings (126 s each) instead.
 # usage: test_dexmond_tank.sh [iface]   (default vcan0; run by tests/integration/run.sh)
 set -euo pipefail
 source "$(dirname "$0")/lib.sh"
-# Inside the TCG micro-VM on a 2-core host dexmond does not keep up with the 500 Hz bus in
-# real time (kernel drops and missing sets seen at host load 4-8), so this live test runs only
-# on a host with vcan or when asked for (DEXMON_ITEST_LIVE=1). The same checks run on the
-# recordings without a bus in tests/py/test_dexmond_replay.py, which make test always runs.
-if [ "${DEXMON_VM:-}" = 1 ] && [ "${DEXMON_ITEST_LIVE:-0}" != 1 ]; then
-  echo "ok - dexmond_tank live over vcan # SKIP dexmond at 500 Hz real time does not keep up in the TCG micro-VM (kernel drops); covered without a bus by tests/py/test_dexmond_replay.py; DEXMON_ITEST_LIVE=1 runs it"
-  exit 0
-fi
 iface=${1:-vcan0}
 require_iface "$iface"
 source "$DXM_ROOT/tests/integration/tools/dexmond_lib.sh"

@@ -15,10 +15,19 @@ backlog_drops() {
   while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
   echo "$n"
 }
-# canplayer on CPU 0 (the loopback's softirq runs there too) with the ack agent (niced),
-# dexmond on CPU 1, when there are two; lcm-logger where the scheduler finds room.
-PIN_TX=() PIN_RX=()
-if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1); fi
+# CPU layout when there are two: canplayer on CPU 0 (the loopback's softirq runs there too)
+# with the ack agent (niced); dexmond and lcm-logger on CPU 1.
+# Inside the VM (a TCG guest on a busy host is descheduled for tens of ms at a time) they
+# also run SCHED_FIFO: canplayer (20) keeps the recording's timing; lcm-logger (20) preempts
+# dexmond (10), which works off any backlog from its 8 MiB socket buffer, because liblcm
+# 1.3's lcm-logger keeps LCM's default queue of 30 messages per subscription and drops
+# silently beyond it (UDP counters at 0): 30 ms behind dexmond's 1000 messages/s is enough.
+# Each sleeps in poll or nanosleep between frames; RT throttling leaves others 5 % of a CPU.
+PIN_TX=() PIN_RX=() PIN_LOG=()
+if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1) PIN_LOG=(taskset -c 1); fi
+if [ "${DEXMON_VM:-}" = 1 ] && chrt -f 10 true 2> /dev/null; then
+  PIN_TX+=(chrt -f 20) PIN_RX+=(chrt -f 10) PIN_LOG+=(chrt -f 20)
+fi
 
 # A udpm URL on a port of its own (nothing else in the run publishes there), with a socket
 # buffer that holds seconds of dexmond's traffic.
@@ -32,7 +41,10 @@ dxm_lcm_url() {  # [port offset]
 # same K (SYNC period, pressure and node timeouts, every alarm's on/off delay), so dexmond
 # sees the recording exactly as in real time but for q-double-dot, which comes out K times
 # smaller (the checks compare with dexmon eval on the published q-double-dot).
-STRETCH=${DEXMON_ITEST_STRETCH:-1}
+# Inside the TCG micro-VM the default is 2: at 1000 LCM messages/s an emulated CPU is used up
+# by dexmond's publishing and lcm-logger's receiving alone (lcm-logger then drops silently
+# from a ~400-message user-space ring); on a host with vcan it is 1.
+STRETCH=${DEXMON_ITEST_STRETCH:-$([ "${DEXMON_VM:-}" = 1 ] && echo 2 || echo 1)}
 
 # dxm_config OUT [sed expressions...]: the shipped YAML with an absolute urdf path, edited,
 # its time constants stretched by STRETCH.
@@ -91,12 +103,19 @@ wait_idle() {
   return 1
 }
 
+# udp_errors: "RcvbufErrors InErrors" of the kernel's UDP counters (/proc/net/snmp).
+udp_errors() {
+  awk '/^Udp:/ && !h { for (i = 2; i <= NF; i++) col[$i] = i; h = 1; next }
+       /^Udp:/ { print $col["RcvbufErrors"], $col["InErrors"] }' /proc/net/snmp
+}
+
 # dxm_start NAME CONFIG URL [dexmond args...]: lcm-logger into $T/NAME.lcmlog and dexmond on IFACE; waits until dexmond's first STATUS is in the
 # log. Sets LOGGER_PID, DAEMON_PID. 1 if they do not come up.
 dxm_start() {
   local name=$1 cfg=$2 url=$3
   shift 3
-  bg_start lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
+  UDP0=$(udp_errors)
+  bg_start "${PIN_LOG[@]}" lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/$name.lcmlog" > "$T/$name.logger" 2>&1
   LOGGER_PID=$BG_PID
   bg_start "${PIN_RX[@]}" "$DXM_OUT/bin/dexmond" --config "$cfg" --lcm-url "$url" "$@" 2> "$T/$name.err"
   DAEMON_PID=$BG_PID
@@ -127,4 +146,5 @@ dxm_stop() {
   sleep 0.5  # > the logger's flush interval
   bg_stop "$LOGGER_PID" INT || true
   echo "# $(tail -n 1 "$T/$name.err")"
+  echo "# $name: UDP RcvbufErrors/InErrors before $UDP0, after $(udp_errors); lcm-logger said: $(tr '\n' ' ' < "$T/$name.logger" | tail -c 300)"
 }
