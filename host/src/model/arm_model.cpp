@@ -197,7 +197,25 @@ class Builder {
     }
     m.quad_points = cfg_.hydrodynamics.quadrature_points;
     gauss_legendre_01(m.quad_points, m.quad_s.data(), m.quad_w.data());
+    require_finite(m);
     return m;
+  }
+
+  // A finite but huge number in the URDF (an origin of 1e308 m) can overflow while links
+  // are merged (m c^2 -> inf, inf - inf -> NaN): refuse the model, naming what broke.
+  void require_finite(const ArmModel& m) const {
+    auto bad = [](const auto& x) { return !x.allFinite(); };
+    for (int k = 0; k < kJoints; ++k) {
+      const std::string at = "link '" + m.link_names[k] + "' (moved by joint '" + m.joint_names[k] + "')";
+      if (bad(m.joint_R[k]) || bad(m.joint_p_m[k]) || bad(m.axis[k]))
+        fail("joint '" + m.joint_names[k] + "': origin or axis is not finite after composing the chain");
+      if (!std::isfinite(m.mass_kg[k]) || bad(m.com_m[k]) || bad(m.inertia_com_kg_m2[k]))
+        fail(at + ": mass, centre of mass or inertia is not finite after merging its fixed children "
+                  "(a number in the URDF too large to compute with)");
+      if (bad(m.cob_m[k]) || bad(m.seg_end_m[k]))
+        fail(at + ": centre of buoyancy or segment end is not finite");
+    }
+    if (bad(m.tool_R) || bad(m.tool_p_m)) fail("tool link '" + cfg_.tool_link + "': pose is not finite");
   }
 
  private:
