@@ -9,10 +9,13 @@ PROBE_LCM_C  := $(LCM_GEN)/c/dexmon_monitor_status_t.c $(LCM_GEN)/c/dexmon_alarm
 PROBE_OBJS   := $(OUT)/obj/stress/pic/dxm_probe.c.o \
                 $(patsubst $(LCM_GEN)/c/%.c,$(OUT)/obj/stress/pic/%.c.o,$(PROBE_LCM_C))
 INCLUDE_DIRS += stress
-# Not with SAN=1: an LD_PRELOAD malloc interposer and ASan's own allocator exclude each other.
+ALL_BINS     += $(LINE_STAMP)
+TEST_DEPS    += $(LINE_STAMP)
+# The probe not with SAN=1: an LD_PRELOAD malloc interposer and ASan's own allocator exclude
+# each other.
 ifneq ($(SAN),1)
-ALL_BINS     += $(PROBE_LIB) $(LINE_STAMP)
-TEST_DEPS    += $(PROBE_LIB) $(LINE_STAMP)
+ALL_BINS     += $(PROBE_LIB)
+TEST_DEPS    += $(PROBE_LIB)
 endif
 
 # The probe is a shared object (LD_PRELOAD): its own -fPIC objects, the LCM types included.
