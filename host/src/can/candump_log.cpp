@@ -12,13 +12,18 @@
 namespace dexmon::can {
 namespace {
 
-int hexval(char c) noexcept
-{
-    if (c >= '0' && c <= '9') return c - '0';
-    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-    return -1;
-}
+// Hex digit value by table (-1: not a hex digit): the parser's inner loop.
+struct HexTable {
+    int8_t v[256];
+    constexpr HexTable() : v()
+    {
+        for (int c = 0; c < 256; ++c)
+            v[c] = int8_t(c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10
+                                                   : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1);
+    }
+};
+constexpr HexTable kHex;
+inline int hexval(char c) noexcept { return kHex.v[uint8_t(c)]; }
 
 bool is_blank(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
@@ -216,6 +221,12 @@ private:
             const char* b = blk_ + pos_;
             const void* nl = std::memchr(b, '\n', len_ - pos_);
             size_t take = nl ? size_t(static_cast<const char*>(nl) - b) : len_ - pos_;
+            if (nl && have == 0 && take <= kMaxLineChars) { // whole in the block: no copy
+                pos_ += take + 1;
+                ++line_no_;
+                line = std::string_view(b, take);
+                return true;
+            }
             if (!oversized) {
                 if (have + take > kMaxLineChars) {
                     oversized = true;
