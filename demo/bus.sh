@@ -41,17 +41,19 @@ say() { echo "demo: $*"; }
 
 "$root/vcan_scripts/setup_vcan.sh" "$iface" > /dev/null
 # Inside the VM (a slow TCG guest): socket buffers that hold seconds of traffic, a CPU
-# backlog for the CAN loopback that does not drop; canplayer, the logger and the agent on
-# CPU 0, dexmond alone on CPU 1 (as tests/integration/tools/dexmond_lib.sh does).
+# backlog for the CAN loopback that does not drop; canplayer, the live view and the agent on
+# CPU 0, dexmond and lcm-logger on CPU 1, canplayer / lcm-logger / dexmond SCHED_FIFO (the
+# layout and the reasons: tests/integration/tools/dexmond_lib.sh).
+pin_tx=() pin_rx=() pin_log=()
+if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1) pin_log=(taskset -c 1); fi
 if [ "${DEXMON_VM:-}" = 1 ]; then
   (($(cat /proc/sys/net/core/rmem_max) >= 16777216)) || echo 16777216 > /proc/sys/net/core/rmem_max
   (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
+  if chrt -f 10 true 2> /dev/null; then pin_tx+=(chrt -f 20) pin_rx+=(chrt -f 10) pin_log+=(chrt -f 20); fi
 fi
-pin_tx=() pin_rx=()
-if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
 sep='?'
 [[ $url != *\?* ]] || sep='&'
-"${pin_tx[@]}" nice -n 10 lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$work/demo.lcmlog" \
+"${pin_log[@]}" lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$work/demo.lcmlog" \
   > "$work/logger.out" 2>&1 &
 logger=$!
 pids+=("$logger")
