@@ -8,8 +8,10 @@ DEXMON_MODEL_LIB    := $(OUT)/lib/libdexmon_model.a
 DEXMON_MODEL_LDLIBS := -lurdfdom_model -lconsole_bridge -lyaml-cpp
 DEXMON_CONFIG_DEFAULT := $(CURDIR)/host/config/deepsea_arm.yaml
 
-# The evaluator runs on every CAN sample set: -O3 (~1.7 us instead of ~2.5 us a call here).
-$(call obj,$(DEXMON_MODEL_SRCS)): CXXFLAGS += -O3
+# The evaluator runs on every CAN sample set: -O3 (~1.7 us instead of ~2.5 us a call here), and
+# Eigen's index asserts off as in the Pinocchio it is benchmarked against (~570 of 15.3k
+# instructions a call).
+$(call obj,$(DEXMON_MODEL_SRCS)): CXXFLAGS += -O3 -DEIGEN_NO_DEBUG
 
 $(DEXMON_MODEL_LIB): $(call obj,$(DEXMON_MODEL_SRCS))
 	@mkdir -p $(@D)

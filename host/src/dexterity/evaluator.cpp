@@ -6,15 +6,54 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace dexmon {
 namespace {
 
-inline Mat3 skew(const Vec3& v) {
-  Mat3 s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
+// Eigenvalues (ascending) and orthonormal eigenvectors (columns) of a symmetric 3x3, by cyclic
+// Jacobi rotations until every off-diagonal element is below eps max|A|: as accurate as Eigen's
+// iterative SelfAdjointEigenSolver (eigenvalues to ~eps |A|, which the often rank-deficient
+// ellipsoid needs: the closed form computeDirect loses half the digits of a double eigenvalue,
+// e.g. a zero axis came out as 1.6e-3 m/s^2 next to 32 m/s^2) in well under half its instructions.
+void sym3_eigen(Mat3 A, Vec3& lambda, Mat3& V) {
+  V.setIdentity();
+  const double tol = std::numeric_limits<double>::epsilon() * A.cwiseAbs().maxCoeff();
+  constexpr int kPairs[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};   // p, q, the third index r
+  for (int sweep = 0; sweep < 32; ++sweep) {
+    if (std::fabs(A(0, 1)) <= tol && std::fabs(A(0, 2)) <= tol && std::fabs(A(1, 2)) <= tol) break;
+    for (const auto& pq : kPairs) {
+      const int p = pq[0], q = pq[1], r = pq[2];
+      const double apq = A(p, q);
+      if (std::fabs(apq) <= tol) continue;
+      // Rotation (c, s) with t = s / c the smaller root of t^2 + 2 theta t - 1 = 0.
+      const double theta = (A(q, q) - A(p, p)) / (2 * apq);
+      const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+      const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
+      A(p, p) -= t * apq;
+      A(q, q) += t * apq;
+      A(p, q) = A(q, p) = 0;
+      const double arp = A(r, p), arq = A(r, q);
+      A(r, p) = A(p, r) = c * arp - sn * arq;
+      A(r, q) = A(q, r) = sn * arp + c * arq;
+      const Vec3 vp = V.col(p);
+      V.col(p) = c * vp - sn * V.col(q);
+      V.col(q) = sn * vp + c * V.col(q);
+    }
+  }
+  lambda = A.diagonal();
+  for (int i = 0; i < 2; ++i)   // selection sort, ascending
+    for (int j = i + 1; j < 3; ++j)
+      if (lambda[j] < lambda[i]) {
+        std::swap(lambda[i], lambda[j]);
+        V.col(i).swap(V.col(j));
+      }
 }
+
+// std::fmax / std::fmin (a NaN argument loses; glibc's choice on +-0) without the libm call
+// that g++ makes for them.
+inline double max_num(double a, double b) { return (a >= b || b != b) ? a : b; }
+inline double min_num(double a, double b) { return (a <= b || b != b) ? a : b; }
 
 // Motion cross product v x_m u and force cross product v x_f f (Featherstone).
 inline Vec6 crm(const Vec6& v, const Vec6& u) {
@@ -30,20 +69,24 @@ inline Vec6 crf(const Vec6& v, const Vec6& f) {
   return r;
 }
 
-// Wrench (moment about the origin; force) of a force F applied at point x.
-inline Vec6 wrench(const Vec3& x, const Vec3& F) {
-  Vec6 w;
-  w.head<3>() = x.cross(F);
-  w.tail<3>() = F;
-  return w;
-}
-
 // Joint loads tau_j = S_j . sum_{i >= j} w_i (the J^T F of every force on bodies j..5).
 inline void project_back(const Workspace& ws, const std::array<Vec6, kJoints>& w, Vec6& tau) {
   Vec6 acc = Vec6::Zero();
   for (int j = kJoints - 1; j >= 0; --j) {
     acc += w[j];
     tau[j] = ws.S[j].dot(acc);
+  }
+}
+
+// The same for vertical forces F_k e_z at points x_k, whose wrenches are (x_y F, -x_x F, 0; 0, 0, F).
+inline void project_back_vertical(const Workspace& ws, const std::array<Vec3, kJoints>& x,
+                                  const std::array<double, kJoints>& F, Vec6& tau) {
+  double mx = 0, my = 0, fz = 0;
+  for (int j = kJoints - 1; j >= 0; --j) {
+    mx += x[j].y() * F[j];
+    my -= x[j].x() * F[j];
+    fz += F[j];
+    tau[j] = ws.S[j][0] * mx + ws.S[j][1] * my + ws.S[j][5] * fz;
   }
 }
 
@@ -100,13 +143,17 @@ void stage_kinematics(const ArmModel& m, const Vec6& q, Workspace& ws, EvalResul
     ws.S[k].tail<3>() = ws.o_m[k].cross(ws.z[k]);
     // Spatial inertia at the world origin.
     const double mass = m.mass_kg[k];
-    const Vec3 c = ws.o_m[k] + ws.R[k] * m.com_m[k];
+    const Vec3& c = ws.com_m[k] = ws.o_m[k] + ws.R[k] * m.com_m[k];
     SpatialInertia& I = ws.I0[k];
     I.m = mass;
     I.h = mass * c;
-    I.I = ws.R[k] * m.inertia_com_kg_m2[k] * ws.R[k].transpose();
-    I.I.diagonal().array() += mass * c.squaredNorm();
-    I.I.noalias() -= mass * c * c.transpose();
+    // I = R I_com R^T + m (|c|^2 1 - c c^T), symmetric: the upper triangle, mirrored.
+    const Mat3 RI = ws.R[k] * m.inertia_com_kg_m2[k];
+    const double cc = c.squaredNorm();
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b)
+        I.I(a, b) = I.I(b, a) =
+            RI.row(a).dot(ws.R[k].row(b)) + mass * ((a == b ? cc : 0.0) - c[a] * c[b]);
     Rp = ws.R[k];
     pp = ws.o_m[k];
   }
@@ -138,8 +185,9 @@ void stage_crba(const ArmModel&, Workspace& ws, EvalResult& r) noexcept {
     for (int j = 0; j <= k; ++j) r.M(j, k) = r.M(k, j) = ws.S[j].dot(F);
   }
   // Cholesky M = L L^T, unrolled for 6x6 (M is symmetric positive definite: every body has
-  // mass, checked at load).
+  // mass, checked at load). g++ -O3 leaves these nested loops rolled unless told.
   Mat6& L = ws.L;
+#pragma GCC unroll 6
   for (int j = 0; j < kJoints; ++j) {
     double d = r.M(j, j);
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
@@ -163,48 +211,58 @@ void stage_rnea_bias(const ArmModel&, Workspace& ws, EvalResult& r) noexcept {
 
 void stage_gravity_buoyancy(const ArmModel& m, const EvalParams& p, Workspace& ws,
                             EvalResult& r) noexcept {
-  std::array<Vec6, kJoints> wg, wo;
+  std::array<Vec3, kJoints> b;
+  std::array<double, kJoints> weight_n, buoyancy_n;
   for (int k = 0; k < kJoints; ++k) {
-    const Vec3 c = ws.o_m[k] + ws.R[k] * m.com_m[k];
-    const Vec3 b = ws.o_m[k] + ws.R[k] * m.cob_m[k];
-    wg[k] = wrench(c, Vec3(0, 0, m.mass_kg[k] * p.g_m_s2));               // load of weight
-    wo[k] = wrench(b, Vec3(0, 0, -p.rho_w_kg_m3 * m.volume_m3[k] * p.g_m_s2));  // of buoyancy
+    b[k] = ws.o_m[k] + ws.R[k] * m.cob_m[k];
+    weight_n[k] = m.mass_kg[k] * p.g_m_s2;                       // load of weight (down)
+    buoyancy_n[k] = -p.rho_w_kg_m3 * m.volume_m3[k] * p.g_m_s2;  // of buoyancy (up)
   }
-  project_back(ws, wg, r.g_nm);
-  project_back(ws, wo, r.O_nm);
+  project_back_vertical(ws, ws.com_m, weight_n, r.g_nm);
+  project_back_vertical(ws, b, buoyancy_n, r.O_nm);
 }
 
 // Along body k's segment x(s) = o + s seg (s in [0, 1]) the velocity v(s) = v0 + s dv and the
 // acceleration a(s) = a0 + s da are linear in s. Drag |v| v is integrated by the Gauss-Legendre
-// rule; the added-mass integrand is linear (its moment quadratic), which any Gauss-Legendre
-// rule with >= 2 points integrates exactly, so it is evaluated in that closed form.
-// Moments about the origin: integral of x(s) x F(s) = o x (sum F) + seg x (sum s F).
+// rule: with n(s) = |v(s)| (a square root of a quadratic in s), sum w n v = n0 v0 + n1 dv and
+// sum w n s v = n1 v0 + n2 dv, where n_p = sum w s^p n(s): three scalar sums per link, taken
+// for the six links at once. The added-mass integrand is linear (its moment quadratic), which
+// any Gauss-Legendre rule with >= 2 points integrates exactly, so it is evaluated in that
+// closed form. Moments about the origin: integral of x(s) x F(s) = o x (sum F) + seg x (sum s F).
 void stage_morison(const ArmModel& m, const EvalParams& p, Workspace& ws, EvalResult& r) noexcept {
+  using Links = Eigen::Array<double, kJoints, 1>;
   std::array<Vec6, kJoints> wr, wm;
+  std::array<Vec3, kJoints> seg, v0, dv;
+  Links kr, vv, vd2, dd;   // |v(s)|^2 = vv + s (vd2 + s dd)
   for (int k = 0; k < kJoints; ++k) {
-    const Vec3 seg = ws.R[k] * m.seg_end_m[k];
+    seg[k] = ws.R[k] * m.seg_end_m[k];
     const Vec3& o = ws.o_m[k];
-    const double l = seg.norm();
-    const double kr = p.rho_w_kg_m3 * p.c_r * m.radius_m[k] * l;
+    const double l = seg[k].norm();
+    kr[k] = p.rho_w_kg_m3 * p.c_r * m.radius_m[k] * l;
     const double km = p.rho_w_kg_m3 * p.c_m * M_PI * m.radius_m[k] * m.radius_m[k] * l;
     const Vec3 w = ws.v[k].head<3>(), al = ws.a[k].head<3>();
-    const Vec3 v0 = ws.v[k].tail<3>() + w.cross(o);
-    const Vec3 dv = w.cross(seg);
-    const Vec3 a0 = ws.a[k].tail<3>() + al.cross(o) + w.cross(v0);
-    const Vec3 da = al.cross(seg) + w.cross(dv);
-    Vec3 F = Vec3::Zero(), G = Vec3::Zero();
-    for (int i = 0; i < m.quad_points; ++i) {
-      const double s = m.quad_s[i];
-      const Vec3 vx = v0 + s * dv;
-      const Vec3 f = (m.quad_w[i] * vx.norm()) * vx;
-      F += f;
-      G += s * f;
-    }
-    F *= kr;
-    G *= kr;
-    wr[k] << o.cross(F) + seg.cross(G), F;
+    v0[k] = ws.v[k].tail<3>() + w.cross(o);
+    dv[k] = w.cross(seg[k]);
+    vv[k] = v0[k].squaredNorm();
+    vd2[k] = 2 * v0[k].dot(dv[k]);
+    dd[k] = dv[k].squaredNorm();
+    const Vec3 a0 = ws.a[k].tail<3>() + al.cross(o) + w.cross(v0[k]);
+    const Vec3 da = al.cross(seg[k]) + w.cross(dv[k]);
     const Vec3 Fm = km * (a0 + 0.5 * da), Gm = km * (0.5 * a0 + (1.0 / 3.0) * da);
-    wm[k] << o.cross(Fm) + seg.cross(Gm), Fm;
+    wm[k] << o.cross(Fm) + seg[k].cross(Gm), Fm;
+  }
+  Links n0 = Links::Zero(), n1 = Links::Zero(), n2 = Links::Zero();
+  for (int i = 0; i < m.quad_points; ++i) {
+    const double s = m.quad_s[i];
+    const Links wn = m.quad_w[i] * (vv + s * (vd2 + s * dd)).max(0.0).sqrt();
+    n0 += wn;
+    n1 += s * wn;
+    n2 += (s * s) * wn;
+  }
+  for (int k = 0; k < kJoints; ++k) {
+    const Vec3 F = kr[k] * (n0[k] * v0[k] + n1[k] * dv[k]);
+    const Vec3 G = kr[k] * (n1[k] * v0[k] + n2[k] * dv[k]);
+    wr[k] << ws.o_m[k].cross(F) + seg[k].cross(G), F;
   }
   project_back(ws, wr, r.W_R_nm);
   project_back(ws, wm, r.W_M_nm);
@@ -227,40 +285,41 @@ void stage_bounds(const EvalParams& p, const Vec6& qd, EvalResult& r) noexcept {
     const double b = p.c_v_m3[j] * r.mu_pa_s;
     const double w0 = p.no_load_factor * I * p.rated_speed_rad_s[j];
     const double wss = tmax / (tmax / w0 + b);
-    r.qd_lim_rad_s[j] = std::fmin(p.rated_speed_rad_s[j], wss / I);
-    r.qd_ref_rad_s[j] = p.speed_mode == SpeedMode::limit ? std::fmax(std::fabs(qd[j]), r.qd_lim_rad_s[j])
+    r.qd_lim_rad_s[j] = min_num(p.rated_speed_rad_s[j], wss / I);
+    r.qd_ref_rad_s[j] = p.speed_mode == SpeedMode::limit ? max_num(std::fabs(qd[j]), r.qd_lim_rad_s[j])
                                                          : std::fabs(qd[j]);
     r.tau_v_nm[j] = b * I * qd[j];
     r.tau_vref_nm[j] = b * I * r.qd_ref_rad_s[j];
     const double loads = std::fabs(r.W_nm[j]) + std::fabs(r.O_nm[j]);
-    r.tau_mod_nm[j] = std::fmax(0.0, (tmax - r.tau_vref_nm[j]) * I * p.efficiency[j] - loads);
-    r.tau_mod_dry_nm[j] = std::fmax(0.0, tmax * I * p.efficiency[j] - loads);
+    r.tau_mod_nm[j] = max_num(0.0, (tmax - r.tau_vref_nm[j]) * I * p.efficiency[j] - loads);
+    r.tau_mod_dry_nm[j] = max_num(0.0, tmax * I * p.efficiency[j] - loads);
     r.f_nm[j] = qd[j] > 0 ? p.coulomb_nm[j] : (qd[j] < 0 ? -p.coulomb_nm[j] : 0.0);
   }
 }
 
 void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept {
-  // X = M^-1 J_v^T by forward (L) and back (L^T) substitution; K = X^T diag(tau_mod).
+  // X = M^-1 J_v^T by forward (L) and back (L^T) substitution, a row (all three columns) at a
+  // time, unrolled; K = X^T diag(tau_mod).
   const Mat6& L = ws.L;
-  Eigen::Matrix<double, 6, 3>& X = ws.X;
-  for (int c = 0; c < 3; ++c) {
-    for (int i = 0; i < kJoints; ++i) {
-      double v = r.J_v(c, i);
-      for (int k = 0; k < i; ++k) v -= L(i, k) * X(k, c);
-      X(i, c) = v * ws.L_inv_diag[i];
-    }
-    for (int i = kJoints - 1; i >= 0; --i) {
-      double v = X(i, c);
-      for (int k = i + 1; k < kJoints; ++k) v -= L(k, i) * X(k, c);
-      X(i, c) = v * ws.L_inv_diag[i];
-    }
+  Mat63r& X = ws.X;
+#pragma GCC unroll 6
+  for (int i = 0; i < kJoints; ++i) {
+    Eigen::RowVector3d v = r.J_v.col(i).transpose();
+    for (int k = 0; k < i; ++k) v -= L(i, k) * X.row(k);
+    X.row(i) = v * ws.L_inv_diag[i];
+  }
+#pragma GCC unroll 6
+  for (int i = kJoints - 1; i >= 0; --i) {
+    Eigen::RowVector3d v = X.row(i);
+    for (int k = i + 1; k < kJoints; ++k) v -= L(k, i) * X.row(k);
+    X.row(i) = v * ws.L_inv_diag[i];
   }
   const Eigen::Matrix<double, 6, 3> DX = r.tau_mod_nm.asDiagonal() * ws.X;
   const Mat3 S = DX.transpose() * DX;    // K K^T
-  Eigen::SelfAdjointEigenSolver<Mat3> es(S);
-  r.axis_dirs = es.eigenvectors();
+  Vec3 lambda;
+  sym3_eigen(S, lambda, r.axis_dirs);
   for (int i = 0; i < 3; ++i) {
-    r.axes_m_s2[i] = std::sqrt(std::fmax(0.0, es.eigenvalues()[i]));
+    r.axes_m_s2[i] = std::sqrt(max_num(0.0, lambda[i]));
     Eigen::Index big;
     r.axis_dirs.col(i).cwiseAbs().maxCoeff(&big);
     if (r.axis_dirs(big, i) < 0) r.axis_dirs.col(i) = -r.axis_dirs.col(i);

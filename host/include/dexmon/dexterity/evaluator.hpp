@@ -89,11 +89,14 @@ struct SpatialInertia {
   }
 };
 
+using Mat63r = Eigen::Matrix<double, 6, 3, Eigen::RowMajor>;   // row-major: solved a row at a time
+
 // Per-evaluation scratch, preallocated (all fixed size). World = root link frame.
 struct Workspace {
   std::array<Mat3, kJoints> R;      // body frames in world
   std::array<Vec3, kJoints> o_m;    // body origins (= joint points)
   std::array<Vec3, kJoints> z;      // joint axes in world
+  std::array<Vec3, kJoints> com_m;  // body centres of mass in world
   Vec3 tool_m;
   std::array<Vec6, kJoints> S;      // joint motion subspaces (angular; linear) at the world origin
   std::array<SpatialInertia, kJoints> I0;  // body spatial inertias at the world origin
@@ -102,7 +105,7 @@ struct Workspace {
   std::array<Vec6, kJoints> a_b;    // spatial accelerations with qdd = 0 (bias)
   Mat6 L;                           // Cholesky factor of M (lower), M = L L^T
   Vec6 L_inv_diag;                  // 1 / L(i, i)
-  Eigen::Matrix<double, 6, 3> X;    // M^-1 J_v^T
+  Mat63r X;                         // M^-1 J_v^T
 };
 
 // Stages (each reads what the earlier ones wrote into ws / r).
