@@ -49,7 +49,7 @@ if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0
 if [ "${DEXMON_VM:-}" = 1 ]; then
   (($(cat /proc/sys/net/core/rmem_max) >= 16777216)) || echo 16777216 > /proc/sys/net/core/rmem_max
   (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
-  if chrt -f 10 true 2> /dev/null; then pin_tx+=(chrt -f 20) pin_rx+=(chrt -f 10) pin_log+=(chrt -f 20); fi
+  if chrt -f 10 true 2> /dev/null; then pin_tx+=(chrt -f 20) pin_log+=(chrt -f 20); fi
 fi
 sep='?'
 [[ $url != *\?* ]] || sep='&'

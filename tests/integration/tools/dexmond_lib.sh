@@ -17,16 +17,17 @@ backlog_drops() {
 }
 # CPU layout when there are two: canplayer on CPU 0 (the loopback's softirq runs there too)
 # with the ack agent (niced); dexmond and lcm-logger on CPU 1.
-# Inside the VM (a TCG guest on a busy host is descheduled for tens of ms at a time) they
-# also run SCHED_FIFO: canplayer (20) keeps the recording's timing; lcm-logger (20) preempts
-# dexmond (10), which works off any backlog from its 8 MiB socket buffer, because liblcm
-# 1.3's lcm-logger keeps LCM's default queue of 30 messages per subscription and drops
-# silently beyond it (UDP counters at 0): 30 ms behind dexmond's 1000 messages/s is enough.
-# Each sleeps in poll or nanosleep between frames; RT throttling leaves others 5 % of a CPU.
+# Inside the VM (a TCG guest on a busy host is descheduled for tens of ms at a time)
+# canplayer and lcm-logger also run SCHED_FIFO 20: canplayer keeps the recording's timing;
+# lcm-logger preempts dexmond at each message, because liblcm's lcm-logger drops silently
+# once it lags (a burst of 5000 messages into a stopped one keeps ~400, liblcm 1.3.1 and
+# 1.5.3 alike, with the kernel's UDP counters at 0). dexmond stays SCHED_OTHER: it is the
+# busy one, and RT throttling would stall the logger with it; it works off any lag from its
+# 8 MiB socket buffer. Both FIFO tasks sleep in poll or nanosleep between frames.
 PIN_TX=() PIN_RX=() PIN_LOG=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1) PIN_LOG=(taskset -c 1); fi
 if [ "${DEXMON_VM:-}" = 1 ] && chrt -f 10 true 2> /dev/null; then
-  PIN_TX+=(chrt -f 20) PIN_RX+=(chrt -f 10) PIN_LOG+=(chrt -f 20)
+  PIN_TX+=(chrt -f 20) PIN_LOG+=(chrt -f 20)
 fi
 
 # A udpm URL on a port of its own (nothing else in the run publishes there), with a socket
