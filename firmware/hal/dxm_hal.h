@@ -44,6 +44,26 @@ typedef struct {
     uint64_t (*now_us)(void *ctx);
 } dxm_hal_t;
 
+/* A node's transmit path: can_send, counting a failure in *send_errors; DXM_OK or DXM_ERR_HAL. */
+static inline int dxm_hal_send(const dxm_hal_t *hal, const dxm_frame_t *frame, uint32_t *send_errors)
+{
+    if (hal->can_send(hal->ctx, frame) < 0) {
+        (*send_errors)++;
+        return DXM_ERR_HAL;
+    }
+    return DXM_OK;
+}
+
+/* The node's HEARTBEAT (its NMT state) through dxm_hal_send. */
+static inline int dxm_hal_send_heartbeat(const dxm_hal_t *hal, uint8_t node_id, uint8_t nmt_state,
+                                         uint32_t *send_errors)
+{
+    dxm_heartbeat_t hb = {nmt_state};
+    dxm_frame_t f;
+    dxm_pack_heartbeat(node_id, &hb, &f);
+    return dxm_hal_send(hal, &f, send_errors);
+}
+
 #ifdef __cplusplus
 }
 #endif

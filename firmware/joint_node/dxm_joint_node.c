@@ -36,23 +36,6 @@ int dxm_joint_node_init(dxm_joint_node_t *node, const dxm_hal_t *hal,
     return DXM_OK;
 }
 
-static int send(dxm_joint_node_t *node, const dxm_frame_t *frame)
-{
-    if (node->hal.can_send(node->hal.ctx, frame) < 0) {
-        node->stats.send_errors++;
-        return DXM_ERR_HAL;
-    }
-    return DXM_OK;
-}
-
-static int send_heartbeat(dxm_joint_node_t *node)
-{
-    dxm_heartbeat_t hb = {node->nmt_state};
-    dxm_frame_t f;
-    dxm_pack_heartbeat(node->cfg.joint, &hb, &f);
-    return send(node, &f);
-}
-
 int dxm_joint_node_tick(dxm_joint_node_t *node, uint64_t now_us)
 {
     if (!node)
@@ -60,7 +43,7 @@ int dxm_joint_node_tick(dxm_joint_node_t *node, uint64_t now_us)
     if (!node->booted) {
         node->booted = true;
         node->nmt_state = DXM_NMT_BOOTUP;
-        int rc = send_heartbeat(node);
+        int rc = dxm_hal_send_heartbeat(&node->hal, node->cfg.joint, node->nmt_state, &node->stats.send_errors);
         node->nmt_state = node->cfg.autostart ? DXM_NMT_OPERATIONAL : DXM_NMT_PRE_OPERATIONAL;
         node->next_heartbeat_us = now_us + DXM_HEARTBEAT_PERIOD_US;
         return rc;
@@ -70,7 +53,7 @@ int dxm_joint_node_tick(dxm_joint_node_t *node, uint64_t now_us)
     node->next_heartbeat_us += DXM_HEARTBEAT_PERIOD_US;
     if (node->next_heartbeat_us <= now_us)
         node->next_heartbeat_us = now_us + DXM_HEARTBEAT_PERIOD_US;
-    return send_heartbeat(node);
+    return dxm_hal_send_heartbeat(&node->hal, node->cfg.joint, node->nmt_state, &node->stats.send_errors);
 }
 
 int dxm_joint_node_set_nmt(dxm_joint_node_t *node, dxm_nmt_state_t state)
@@ -141,7 +124,7 @@ static int send_state(dxm_joint_node_t *node, bool encoder_ok)
     node->state_counter = dxm_counter_next(node->state_counter);
     if (!encoder_ok)
         node->stats.encoder_faults++;
-    return send(node, &f);
+    return dxm_hal_send(&node->hal, &f, &node->stats.send_errors);
 }
 
 static int send_motor(dxm_joint_node_t *node)
@@ -156,7 +139,7 @@ static int send_motor(dxm_joint_node_t *node)
     dxm_frame_t f;
     dxm_pack_joint_motor(node->cfg.joint, &m, &f);
     node->motor_counter = dxm_counter_next(node->motor_counter);
-    return send(node, &f);
+    return dxm_hal_send(&node->hal, &f, &node->stats.send_errors);
 }
 
 int dxm_joint_node_on_frame(dxm_joint_node_t *node, const dxm_frame_t *frame, uint64_t now_us)

@@ -141,23 +141,6 @@ float dxm_lowpass_alpha(float dt_s, float cutoff_hz)
 
 /* ---- node ---- */
 
-static int send(dxm_pressure_node_t *node, const dxm_frame_t *frame)
-{
-    if (node->hal.can_send(node->hal.ctx, frame) < 0) {
-        node->stats.send_errors++;
-        return DXM_ERR_HAL;
-    }
-    return DXM_OK;
-}
-
-static int send_heartbeat(dxm_pressure_node_t *node)
-{
-    dxm_heartbeat_t hb = {node->nmt_state};
-    dxm_frame_t f;
-    dxm_pack_heartbeat(DXM_NODE_PRESSURE, &hb, &f);
-    return send(node, &f);
-}
-
 static void filter(float *y, bool *have, float x, float alpha)
 {
     if (!*have) {
@@ -204,7 +187,7 @@ static int sample_and_send(dxm_pressure_node_t *node, uint64_t now_us)
     node->stats.frames++;
     if (p.sensor_fault)
         node->stats.sensor_faults++;
-    return send(node, &f);
+    return dxm_hal_send(&node->hal, &f, &node->stats.send_errors);
 }
 
 int dxm_pressure_node_tick(dxm_pressure_node_t *node, uint64_t now_us)
@@ -215,7 +198,7 @@ int dxm_pressure_node_tick(dxm_pressure_node_t *node, uint64_t now_us)
     if (!node->booted) {
         node->booted = true;
         node->nmt_state = DXM_NMT_BOOTUP;
-        rc = send_heartbeat(node);
+        rc = dxm_hal_send_heartbeat(&node->hal, DXM_NODE_PRESSURE, node->nmt_state, &node->stats.send_errors);
         node->nmt_state = node->cfg.autostart ? DXM_NMT_OPERATIONAL : DXM_NMT_PRE_OPERATIONAL;
         node->next_heartbeat_us = now_us + DXM_HEARTBEAT_PERIOD_US;
         node->next_pressure_us = now_us;
@@ -224,7 +207,7 @@ int dxm_pressure_node_tick(dxm_pressure_node_t *node, uint64_t now_us)
         node->next_heartbeat_us += DXM_HEARTBEAT_PERIOD_US;
         if (node->next_heartbeat_us <= now_us)
             node->next_heartbeat_us = now_us + DXM_HEARTBEAT_PERIOD_US;
-        rc = send_heartbeat(node);
+        rc = dxm_hal_send_heartbeat(&node->hal, DXM_NODE_PRESSURE, node->nmt_state, &node->stats.send_errors);
     }
     if (node->nmt_state == DXM_NMT_OPERATIONAL && now_us >= node->next_pressure_us) {
         node->next_pressure_us += DXM_PRESSURE_PERIOD_US;
