@@ -2,8 +2,12 @@
 """make saturate: inside the CAN micro-VM, dexmon-sim drives vcan0 at 2 kHz SYNC (every node on
 every SYNC: 15257 frames/s, more than the 7400-9000 frames/s a 1 Mbit/s classic CAN bus can
 carry) while dexmond and `candump -d -L` listen; dexmond's SO_RXQ_OVFL count
-(STATUS.kernel_drops) must stay 0 and every sample set must be evaluated (sample sets ==
-SYNC frames sent, none partial). More runs (--runs) show where this machine's ceiling is:
+(STATUS.kernel_drops) must stay 0, it must read every frame sent, and every sample set the
+traffic makes must be formed and evaluated: its sample sets and partial sets equal what an
+ideal receiver forms from candump's capture of the same bus (stress/sets_from_capture.awk,
+the grouping rules written again: under QEMU/TCG the simulator needs ~70 us a frame, so at
+2 kHz the frames of a period often reach the bus more than 1.5 periods after their SYNC, and
+those sets are partial on the bus itself). More runs (--runs) show where this machine's ceiling is:
 dexmond with LCM on memq:// (no publish cost) and at 1 kHz (1 Mbit/s, ~84 % load) and 500 Hz
 (the protocol's rate); a run without dexmond shows how fast the simulator itself gets under
 QEMU/TCG. Figures: OUT_DIR/NAME.json, NAME.md (NAME saturate). Exit 1 if the --check run
@@ -70,7 +74,8 @@ def vm_bus_runs(runs, timeout_s, log_path):
     p = subprocess.run(cmd, cwd=sl.ROOT, capture_output=True, text=True, timeout=timeout_s + 120)
     with open(log_path, "w") as f:
         f.write(p.stdout + "\n--- stderr ---\n" + p.stderr)
-    res = {name: dict(probe=[], stamp=None, expected=[], sim=[], dexmond=[], run={}, errors=[], stamperr=[])
+    res = {name: dict(probe=[], stamp=None, expected=[], sim=[], dexmond=[], run={}, errors=[], stamperr=[],
+                      capture={})
            for name, *_ in runs}
     for line in p.stdout.splitlines():
         m = re.match(r"@(\S+) (\S+) ?(.*)$", line)
@@ -81,6 +86,8 @@ def vm_bus_runs(runs, timeout_s, log_path):
             r["probe"].append(rest)
         elif kind == "stamp":
             r["stamp"] = sl.parse_kv_line("stamp " + rest)[1]
+        elif kind == "capture":
+            r["capture"] = {k: int(v) for k, v in sl.parse_kv_line("capture " + rest)[1].items()}
         elif kind == "run":
             kv = sl.parse_kv_line("run " + rest)[1]
             if "error" in kv:
@@ -134,8 +141,14 @@ def summarize(name, sync_hz, lcm, r):
                    lat_p99_us=statistics.median(s["lat_p99_us"] for s in busy) if busy else None,
                    lat_p99_worst_us=max(s["lat_p99_us"] for s in busy) if busy else None,
                    lat_seconds=len(busy), allocs_after_first_status=fin["allocs"] - st[0]["allocs"])
-        row["ok_all"] = (fin["kernel_drops"] == 0 and fin["frames_total"] == sent and fin["sample_sets"] == syncs
-                         and fin["partial"] == 0 and fin["ok"] == sent and not row["errors"])
+        # every set the traffic makes is formed and evaluated: dexmond's sets and partial sets
+        # equal those an ideal receiver forms from candump's capture of the same bus
+        cap = r["capture"]
+        row.update(capture_sets=cap.get("sets"), capture_partial=cap.get("partial"))
+        row["ok_all"] = (fin["kernel_drops"] == 0 and fin["frames_total"] == sent and fin["ok"] == sent
+                         and fin["evaluations"] >= fin["sample_sets"] and row["candump_ok"]
+                         and cap.get("sets") == fin["sample_sets"] and cap.get("partial") == fin["partial"]
+                         and not row["errors"])
     elif lcm != "-":
         row["ok_all"] = False
         row["errors"].append("no STATUS from dexmond")
@@ -148,9 +161,9 @@ def us(v):
 
 def table(rows):
     h = ("| run | SYNC | LCM | frames/s asked | sim reached: frames/s, SYNC/s | dexmond frames / sent | kernel drops | "
-         "sample sets / SYNC sent (partial) | eval p50 | frame-to-publish p50 / p99 | catch-up after the sim | "
+         "sample sets (partial) / SYNC sent | sets (partial) from candump's capture | eval p50 | frame-to-publish p50 / p99 | catch-up after the sim | "
          "candump frames (drops) | candump rx-to-line p50 / p99 |")
-    out = [h, "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    out = [h, "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         dx = "frames_total" in r
         out.append("| " + " | ".join([
@@ -159,7 +172,8 @@ def table(rows):
             f"{r['achieved_frames_per_s']}, {r['achieved_sync_per_s']}" if r["achieved_frames_per_s"] else "-",
             f"{r['frames_total']} / {r['frames_sent']}" if dx else "-",
             str(r["kernel_drops"]) if dx else "-",
-            f"{r['sample_sets']} / {r['sync_sent']} ({r['partial']})" if dx else "-",
+            f"{r['sample_sets']} ({r['partial']}) / {r['sync_sent']}" if dx else "-",
+            f"{r['capture_sets']} ({r['capture_partial']})" if dx else "-",
             us(r["eval_p50_us"]) if dx else "-",
             f"{us(r['lat_p50_us'])} / {us(r['lat_p99_us'])}" if dx else "-",
             f"{r['drain_s']:.1f} s" if r["drain_s"] is not None else "-",
@@ -202,7 +216,8 @@ def main():
         if "ok_all" in r:
             lines.append(f"- {'ok' if r['ok_all'] else 'NOT OK'}: {r['name']}: kernel drops {r.get('kernel_drops')}, "
                          f"frames {r.get('frames_total')} of {r['frames_sent']}, sample sets {r.get('sample_sets')} "
-                         f"of {r['sync_sent']} SYNC ({r.get('partial')} partial)"
+                         f"({r.get('partial')} partial) for {r['sync_sent']} SYNC, the capture's {r.get('capture_sets')} "
+                         f"({r.get('capture_partial')} partial), {r.get('evaluations')} evaluations"
                          + (f"; {', '.join(r['errors'])}" if r["errors"] else ""))
     best = [r for r in rows if r.get("ok_all")]
     lines.append(f"- highest SYNC rate at which dexmond kept every frame and set: {max(r['sync_hz'] for r in best)} Hz"

@@ -28,6 +28,10 @@ probe=$DXM_OUT/lib/libdxm_probe.so
 stamp=$DXM_OUT/bin/dxm_line_stamp
 for f in "$sim" "$dexmond" "$probe" "$stamp"; do require_file "$f"; done
 last_cpu=$(($(nproc) - 1))
+# The simulator SCHED_FIFO where allowed (as canplayer in the live tests): inside the TCG guest
+# a SCHED_OTHER sender is preempted mid-period and its frames reach the bus late.
+rt=()
+! chrt -f 20 true 2> /dev/null || rt=(chrt -f 20)
 url=${DXM_LCM_URL:-udpm://239.255.76.67:7667?ttl=0}
 
 # last_frames FILE: frames_total of the probe's last STATUS line (0 if none yet)
@@ -54,14 +58,16 @@ one_run() {
   "$stamp" --skip-s 1 < "$d/fifo" > "$d/stamp" 2>> "$d/stamp.err" &
   local spid=$!
   BG_PIDS+=("$spid")
-  candump -d -n "$frames" -L "$iface" > "$d/fifo" &
+  # -r: candump's socket buffer as dexmond's (8 MiB), as one would capture a saturated bus;
+  # its capture (tee) gives the sets an ideal receiver forms (sets_from_capture.awk)
+  candump -d -r 8388608 -n "$frames" -L "$iface" | tee "$d/cap" > "$d/fifo" &
   local cpid=$!
   BG_PIDS+=("$cpid")
   wait_can_receivers 30 "$iface" $((before + 1)) || echo "@$name run error=candump_not_bound"
   sleep 1
   local t0 t1 t2
   t0=$(date +%s%N)
-  taskset -c "$last_cpu" "$sim" "$scenario" --iface "$iface" --duration "$duration" \
+  "${rt[@]}" taskset -c "$last_cpu" "$sim" "$scenario" --iface "$iface" --duration "$duration" \
     --expected "$d/expected" 2> "$d/sim" || echo "@$name run error=sim_exit_$?"
   t1=$(date +%s%N)
   # catch-up: until dexmond's STATUS counts every frame (or stops counting for 5 s), at most
@@ -82,6 +88,13 @@ one_run() {
   bg_stop "$cpid" TERM || true
   wait "$spid" 2> /dev/null || true
   local k
+  if [ -n "$dpid" ]; then
+    local pa ns p
+    read -r pa ns p < <(awk '/^ *sync_period_s:/ { p = $2 * 1e6 } /^ *partial_after_periods:/ { a = $2 }
+      /^ *joint_stale_periods:/ { s = $2 } END { printf "%d %d %d\n", a * p + 0.5, s * p + 0.5, p + 0.5 }' "$config")
+    echo "@$name capture $(awk -v PA_US="$pa" -v NS_US="$ns" -v P_US="$p" -f "$DXM_ROOT/stress/sets_from_capture.awk" "$d/cap")"
+  fi
+  rm -f "$d/cap"
   for k in probe stamp expected sim dexmond; do
     [ -f "$d/$k" ] && sed "s/^/@$name $k /" "$d/$k"
   done

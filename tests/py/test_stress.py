@@ -122,3 +122,47 @@ def test_stress_python_pipeline_matches_dexmon_eval(tmp_path):
             check=True, capture_output=True, text=True).stdout)
         assert d["i_mean_m"][k] == pytest.approx(j["i_mean_m"], rel=1e-9)
     assert float(np.median(d["i_mean_m"])) == pytest.approx(0.4816, abs=0.001)  # MODEL.md §7
+
+
+@pytest.mark.parametrize("seed, drop_js, sync_gap", [
+    (1, 0.0, 0.0),      # the recording as it is: 62999 full sets
+    (7, 0.01, 0.002),   # 1 % of JOINT_STATE lost, now and then 5 SYNCs missing (arrival grouping)
+    (11, 0.05, 0.0),    # 5 % lost
+])
+def test_stress_sets_from_capture_matches_dexmond(tmp_path, seed, drop_js, sync_gap):
+    """make saturate's oracle (stress/sets_from_capture.awk, the grouping rules written again)
+    forms exactly dexmond's sample sets and partial sets on a mutated recording."""
+    import gzip
+    import random
+    rnd = random.Random(seed)
+    out, skip = [], 0
+    with gzip.open(os.path.join(DATA, "tank_hydraulic_22.log.gz"), "rt") as f:
+        for line in f:
+            can_id = line.split()[2].split("#")[0]
+            if can_id == "080":
+                if skip:
+                    skip -= 1
+                    continue
+                if rnd.random() < sync_gap:
+                    skip = 5
+                    continue
+            if can_id in ("181", "182", "183", "184", "185", "186") and rnd.random() < drop_js:
+                continue
+            out.append(line)
+    log = tmp_path / "mutated.log"
+    log.write_text("".join(out))
+    awk = subprocess.run(["awk", "-v", "PA_US=3000", "-v", "NS_US=6000", "-v", "P_US=2000", "-f",
+                          os.path.join(ROOT, "stress", "sets_from_capture.awk"), str(log)],
+                         capture_output=True, text=True, check=True, timeout=120)
+    model = dict(kv.split("=") for kv in awk.stdout.split())
+    d = subprocess.run([DEXMOND, "--replay", str(log), "--fast", "--exit-at-end", "--lcm-url", "memq://",
+                        "--config", os.path.join(ROOT, "host", "config", "deepsea_arm.yaml")],
+                       capture_output=True, text=True, timeout=300)
+    assert d.returncode == 0, d.stderr[-500:]
+    m = re.search(r"(\d+) sample sets \((\d+) partial\)", d.stderr)
+    assert m, d.stderr[-500:]
+    assert (int(model["sets"]), int(model["partial"])) == (int(m.group(1)), int(m.group(2)))
+    if drop_js == 0 and sync_gap == 0:
+        assert (int(model["sets"]), int(model["partial"])) == (62999, 0)
+    if sync_gap:
+        assert int(model["arrival_sets"]) > 0  # the arrival rules were exercised
