@@ -1,13 +1,15 @@
 // dxm_line_stamp: how late `candump -L` lines reach a reader, measured like dexmond's STATUS
 // latency: from the frame's kernel rx timestamp (the "(sec.usec)" candump prints) to now.
 //
-// usage: candump -L vcan0 | dxm_line_stamp [--skip-s S] > summary
+// usage: candump -L vcan0 | dxm_line_stamp [--skip-s S] [--copy FILE] > summary
 //   Each line is stamped with CLOCK_REALTIME when read(2) returns it; lines that do not start
 //   with "(sec.usec)" are counted as malformed (the first 5 are shown on stderr, e.g. the
 //   DROPCOUNT lines of candump -d). Lines whose rx time is within the first S
 //   seconds (default 0) of the first line are skipped (start-up). At end of input, one line:
 //     lines=N skipped=N malformed=N p50_us=X p99_us=X max_us=X mean_us=X
 //   Percentiles from a 1-us histogram up to 10 s (later lines count in the last bin).
+//   --copy FILE: every byte read is also written to FILE, after the read was stamped (a
+//   capture of the same lines that adds no pipe hop before the stamp, unlike a tee).
 //   Example: "(1765000000.002059) vcan0 080#01" read at 1765000000.002184 -> 125 us.
 #define _GNU_SOURCE
 #include <stdint.h>
@@ -55,11 +57,17 @@ static double pct(uint64_t total, double q)
 int main(int argc, char** argv)
 {
     double skip_s = 0;
+    FILE* copy = NULL;
     for (int i = 1; i < argc; ++i) {
         if (strcmp(argv[i], "--skip-s") == 0 && i + 1 < argc) {
             skip_s = strtod(argv[++i], NULL);
+        } else if (strcmp(argv[i], "--copy") == 0 && i + 1 < argc) {
+            if (!(copy = fopen(argv[++i], "w"))) {
+                perror(argv[i]);
+                return 2;
+            }
         } else {
-            fprintf(stderr, "usage: %s [--skip-s S] < candump -L output\n", argv[0]);
+            fprintf(stderr, "usage: %s [--skip-s S] [--copy FILE] < candump -L output\n", argv[0]);
             return 2;
         }
     }
@@ -72,6 +80,10 @@ int main(int argc, char** argv)
         ssize_t n = read(0, buf + have, sizeof buf - have);
         if (n <= 0) break;
         int64_t t = now_us();
+        if (copy && fwrite(buf + have, 1, (size_t)n, copy) != (size_t)n) {
+            perror("dxm_line_stamp: --copy");
+            return 2;
+        }
         have += (size_t)n;
         size_t start = 0;
         for (size_t k = 0; k < have; ++k) {
@@ -100,6 +112,10 @@ int main(int argc, char** argv)
         memmove(buf, buf + start, have - start);
         have -= start;
         if (have == sizeof buf) have = 0; // a line longer than the buffer: drop it
+    }
+    if (copy && fclose(copy) != 0) {
+        perror("dxm_line_stamp: --copy");
+        return 2;
     }
     if (lines == 0) {
         printf("lines=0 skipped=%llu malformed=%llu p50_us=nan p99_us=nan max_us=nan mean_us=nan\n",

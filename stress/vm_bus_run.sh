@@ -55,12 +55,12 @@ one_run() {
     wait_for_line 60 "$d/dexmond" 'listening' || echo "@$name run error=dexmond_not_listening"
   fi
   mkfifo "$d/fifo"
-  "$stamp" --skip-s 1 < "$d/fifo" > "$d/stamp" 2>> "$d/stamp.err" &
+  "$stamp" --skip-s 1 --copy "$d/cap" < "$d/fifo" > "$d/stamp" 2>> "$d/stamp.err" &
   local spid=$!
   BG_PIDS+=("$spid")
   # -r: candump's socket buffer as dexmond's (8 MiB), as one would capture a saturated bus;
-  # its capture (tee) gives the sets an ideal receiver forms (sets_from_capture.awk)
-  candump -d -r 8388608 -n "$frames" -L "$iface" | tee "$d/cap" > "$d/fifo" &
+  # the stamp's --copy of it gives the sets an ideal receiver forms (sets_from_capture.awk)
+  candump -d -r 8388608 -n "$frames" -L "$iface" > "$d/fifo" &
   local cpid=$!
   BG_PIDS+=("$cpid")
   wait_can_receivers 30 "$iface" $((before + 1)) || echo "@$name run error=candump_not_bound"

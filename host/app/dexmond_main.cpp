@@ -216,9 +216,10 @@ int main(int argc, char** argv)
     const auto& st = src->stats();
     std::fprintf(stderr,
                  "dexmond: stopped%s%s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64 " partial), %" PRId64
-                 " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, final STATUS published\n",
+                 " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, %" PRId64
+                 " late frames, final STATUS published\n",
                  g_stop ? " by " : "", g_stop ? strsignal(int(g_stop)) : " at the end of the replay", st.frames_read,
                  core.assembler().sets(), core.assembler().partial_sets(), core.evaluations(), st.malformed_lines,
-                 st.kernel_drops);
+                 st.kernel_drops, core.late_frames());
     return 0;
 }

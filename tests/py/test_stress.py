@@ -72,12 +72,16 @@ def test_stress_probe_no_heap_after_warmup(faults_probe):
     assert max(s["rss_kb"] for s in st[9:]) - min(s["rss_kb"] for s in st[9:]) <= 64
 
 
-def test_stress_line_stamp_known_delays():
-    """Lines stamped 5 ms in the past read as ~5 ms late; non-frame lines are counted apart."""
+def test_stress_line_stamp_known_delays(tmp_path):
+    """Lines stamped 5 ms in the past read as ~5 ms late; non-frame lines are counted apart;
+    --copy writes exactly the input."""
     now = time.time()
     lines = [f"({now - 0.005 + k * 1e-6:.6f}) vcan0 181#0000000000000000" for k in range(100)]
     lines.insert(50, "DROPCOUNT: dropped 1 CAN frame on 'vcan0' socket (total drops 1)")
-    p = subprocess.run([STAMP], input="\n".join(lines) + "\n", capture_output=True, text=True, timeout=30)
+    text = "\n".join(lines) + "\n"
+    copy = tmp_path / "copy.log"
+    p = subprocess.run([STAMP, "--copy", str(copy)], input=text, capture_output=True, text=True, timeout=30)
+    assert copy.read_text() == text
     assert p.returncode == 0, p.stderr
     kv = sl.parse_kv_line("s " + p.stdout.strip())[1]
     assert kv["lines"] == 100 and kv["malformed"] == 1 and "DROPCOUNT" in p.stderr

@@ -202,6 +202,7 @@ int64_t Core::next_deadline_us() const noexcept
 void Core::on_frame(const can::Frame& f) noexcept
 {
     if (!started_) start(f.rx_us);
+    if (f.rx_us < now_us_) ++late_frames_;
     advance(f.rx_us);
     state::BusState before = bus_.bus_state();
     state::Event ev = bus_.on_frame(f);

@@ -84,6 +84,10 @@ public:
     const state::BusMonitor& bus() const noexcept { return bus_; }
     const state::SampleAssembler& assembler() const noexcept { return asm_; }
     int64_t evaluations() const noexcept { return evaluations_; }
+    // Frames whose rx time was already behind the core's clock when they came in (a live
+    // source's clock guard overtaken: the kernel queued them late); each is used as if it
+    // came at the core's time (it may miss the set it belonged to).
+    int64_t late_frames() const noexcept { return late_frames_; }
     bool alarm_known(int32_t code, int32_t instance) const noexcept { return find(code, instance) >= 0; }
     alarm::State alarm_state(int32_t code, int32_t instance) const noexcept;
     bool alarm_active(int32_t code, int32_t instance) const noexcept;
@@ -128,7 +132,7 @@ private:
     int64_t start_us_ = 0, now_us_ = 0;
     int64_t next_tick_us_ = 0, next_status_us_ = 0, status_period_us_ = 1000000;
     int decimation_ = 1;
-    int64_t sets_seen_ = 0, evaluations_ = 0;
+    int64_t sets_seen_ = 0, evaluations_ = 0, late_frames_ = 0;
     int64_t last_set_us_ = 0, last_snapshot_us_ = 0;
     bool last_pub_valid_ = false, have_pub_ = false;
     bool sync_logged_ = false, sync_state_ = false;
