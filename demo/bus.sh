@@ -40,20 +40,12 @@ stop() {  # PID SIGNAL: signal it and wait (at most 10 s); its status
 say() { echo "demo: $*"; }
 
 "$root/vcan_scripts/setup_vcan.sh" "$iface" > /dev/null
-# Inside the VM (a slow TCG guest): socket buffers that hold seconds of traffic, a CPU
-# backlog for the CAN loopback that does not drop; canplayer, the live view and the agent on
-# CPU 0, dexmond and lcm-logger on CPU 1, canplayer / lcm-logger / dexmond SCHED_FIFO (the
-# layout and the reasons: tests/integration/tools/dexmond_lib.sh).
-pin_tx=() pin_rx=() pin_log=()
-if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1) pin_log=(taskset -c 1); fi
-if [ "${DEXMON_VM:-}" = 1 ]; then
-  (($(cat /proc/sys/net/core/rmem_max) >= 16777216)) || echo 16777216 > /proc/sys/net/core/rmem_max
-  (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
-  if chrt -f 10 true 2> /dev/null; then pin_tx+=(chrt -f 20) pin_log+=(chrt -f 20); fi
-fi
+# canplayer, the live view and the agent on CPU 0, dexmond and lcm-logger on CPU 1, and in
+# the VM canplayer and lcm-logger SCHED_FIFO and larger socket limits (the reasons are there).
+source "$root/tests/integration/tools/cpu_layout.sh"
 sep='?'
 [[ $url != *\?* ]] || sep='&'
-"${pin_log[@]}" lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$work/demo.lcmlog" \
+"${PIN_LOG[@]}" lcm-logger -q -f --flush-interval=500 --lcm-url="$url${sep}recv_buf_size=8388608" "$work/demo.lcmlog" \
   > "$work/logger.out" 2>&1 &
 logger=$!
 pids+=("$logger")
@@ -67,11 +59,11 @@ pids+=("$view")
 for _ in $(seq 1200); do [ -e "$work/.ready" ] && break; sleep 0.1; done
 # The operator acknowledges the DEXTERITY_LOW warning 2 s after it goes active, and every
 # alarm 2 s after it has returned to normal (the start's "no data yet" ones among them).
-"${pin_tx[@]}" nice -n 5 "$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED '*:*:RTN_UNACKED' \
+"${PIN_TX[@]}" nice -n 5 "$OUT/tests/tools/dxm_ack_agent" -u "$url" -d 2000 -t 3600 1:1:UNACKED '*:*:RTN_UNACKED' \
   > "$work/acks.txt" 2> "$work/agent.err" &
 agent=$!
 pids+=("$agent")
-"${pin_rx[@]}" "$OUT/bin/dexmond" --iface "$iface" --config "$root/host/config/deepsea_arm.yaml" --lcm-url "$url" \
+"${PIN_RX[@]}" "$OUT/bin/dexmond" --iface "$iface" --config "$root/host/config/deepsea_arm.yaml" --lcm-url "$url" \
   2> "$work/dexmond.err" &
 daemon=$!
 pids+=("$daemon")
@@ -87,7 +79,7 @@ echo
 say "replaying $(basename "$log") on $iface at x$speed ($(awk -v d="$duration" -v s="$speed" 'BEGIN { printf "%.0f", d / s }') s)"
 start=$(date +%s.%N)
 rc=0
-"${pin_tx[@]}" "$root/vcan_scripts/replay.sh" "$log" "$iface" || rc=$?
+"${PIN_TX[@]}" "$root/vcan_scripts/replay.sh" "$log" "$iface" || rc=$?
 end=$(date +%s.%N)
 printf 'start %s\nend %s\nspeed %s\nduration_s %s\n' "$start" "$end" "$speed" "$duration" > "$work/replay.txt"
 sleep 2  # the off-delays, a last STATUS
