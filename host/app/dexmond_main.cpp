@@ -157,7 +157,8 @@ int main(int argc, char** argv)
 
     // Latency from kernel rx timestamps means something only on a live bus.
     dexmon::publish::LatencyWindow latency;
-    dexmon::publish::LatencyWindow* lat = args.iface.empty() ? nullptr : &latency;
+    const bool live = !args.iface.empty();
+    dexmon::publish::LatencyWindow* lat = live ? &latency : nullptr;
     std::unique_ptr<dexmon::publish::LcmPublisher> pub;
     try {
         pub = std::make_unique<dexmon::publish::LcmPublisher>(args.lcm_url, cfg.publish.channel_prefix, lat);
@@ -187,7 +188,6 @@ int main(int argc, char** argv)
             dexmon::publish::Ack a;
             // live: an ack takes effect at its receive time on the bus time line (after the
             // frames received before it); a replay applies it at once, at the log's time
-            bool live = !args.iface.empty();
             while (pub->pop_ack(a, live ? src->now_us() : INT64_MAX)) {
                 int k = core.ack(a.code, a.instance, live ? a.recv_us : src->now_us());
                 std::fprintf(stderr, "dexmond: ALARM_ACK code %d instance %d by '%s': %d alarm(s) acknowledged\n",

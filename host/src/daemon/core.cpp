@@ -279,9 +279,10 @@ void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
         last_set_us_ = t;
         log_sync_mode(t);
     }
-    // the sample instant (SYNC rx time): a node is lost for a set when it was lost at the
-    // instant the set samples; a set completed late is not blamed for time after it
-    const int64_t ts = s.t_us > 0 ? s.t_us : t;
+    // the sample instant (SYNC rx time; a snapshot's or an arrival set's own time): a node is
+    // lost for a set when it was lost at the instant the set samples; a set completed late is
+    // not blamed for time after it
+    const int64_t ts = s.t_us;
     uint32_t reasons = s.invalid_reasons;
     for (int n = 0; n < state::kNumNodes; ++n)
         if (bus_.node_lost(n, ts)) reasons |= state::kInvalidNodeLost;
