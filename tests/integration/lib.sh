@@ -109,6 +109,14 @@ can_receivers() { local n; _can_receivers_count n "$1"; echo "$n"; }
 _can_receivers_ge() { local n; _can_receivers_count n "$1"; ((n >= $2)); }
 wait_can_receivers() { wait_for "$1" _can_receivers_ge "$2" "$3"; }
 
+# backlog_drops: frames dropped at the CPU backlogs so far (/proc/net/softnet_stat column 2,
+# hex, a row a CPU): what netif_rx lost of looped-back CAN frames and LCM datagrams.
+backlog_drops() {
+  local n=0 processed dropped rest
+  while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
+  echo "$n"
+}
+
 # require_iface IFACE: the test cannot run without it (prints not ok, exits 1).
 require_iface() {
   ip link show dev "$1" > /dev/null 2>&1 && return 0

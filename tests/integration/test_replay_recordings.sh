@@ -22,23 +22,10 @@ pin_tx=() pin_rx=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
 
 # The CAN core loops a sent frame back to local sockets through netif_rx, i.e. the sending
-# CPU's backlog, which drops beyond net.core.netdev_max_backlog (1000) frames when softirqs
-# lag (as they do in a loaded TCG VM). Inside the micro-VM (only there) raise it.
-backlog=/proc/sys/net/core/netdev_max_backlog
-if [ "${DEXMON_VM:-}" = 1 ] && [ -w "$backlog" ] && (($(cat "$backlog") < 200000)); then
-  echo "# netdev_max_backlog $(cat "$backlog") -> 200000 (inside the VM)"
-  echo 200000 > "$backlog"
-fi
-# Frames dropped at the backlogs so far (/proc/net/softnet_stat column 2, hex, one row a CPU).
-backlog_drops() {
-  local n=0 processed dropped rest
-  while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
-  echo "$n"
-}
+# CPU's backlog, which drops beyond net.core.netdev_max_backlog frames when softirqs lag (as
+# they do in a loaded TCG VM; the VM raises it to 200000 at boot, vcan_scripts/vm/guest.sh):
+# its drops are counted below.
 
-# candump's match-all receivers on IFACE (/proc/net/can/rcvlist_all, one line each)
-receivers() { awk -v d="$iface" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
-bound() { (($(receivers) > before)); }  # re-evaluated at each poll of wait_for
 
 for name in "${recordings[@]}"; do
   gz=$DXM_ROOT/tests/data/$name.log.gz
@@ -55,14 +42,14 @@ for name in "${recordings[@]}"; do
     rm -f "$log"
     continue
   fi
-  before=$(receivers)
+  before=$(can_receivers "$iface")
   # -r: 64 MiB receive buffer so candump never drops while canplayer runs flat out;
   # -n: exit after the expected count; -T: or after 120 s without a frame (replay.sh first
   # reads the whole log for its interface names, which takes a while in a loaded VM).
   bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 120000 "$iface" > "$T/$name.dump" 2> "$T/$name.err"
   dump_pid=$BG_PID
-  if ! wait_for 30 bound; then  # a first exec over 9p in a loaded VM can take seconds
-    tap_not_ok "$name: candump bound on $iface" "rcvlist_all has $(receivers) entries"
+  if ! wait_can_receivers 30 "$iface" $((before + 1)); then  # a first exec over 9p in a loaded VM can take seconds
+    tap_not_ok "$name: candump bound on $iface" "rcvlist_all has $(can_receivers "$iface") entries"
     bg_stop "$dump_pid" || true
     continue
   fi
@@ -92,10 +79,10 @@ if [ -x "$sim" ]; then
   scen=$DXM_ROOT/tests/data/faults.scenario
   "$sim" "$scen" --duration 2 --log "$T/sim.log" --quiet
   want=$(wc -l < "$T/sim.log")
-  before=$(receivers)
+  before=$(can_receivers "$iface")
   bg_start "${pin_rx[@]}" candump -L -r 67108864 -n "$want" -T 60000 "$iface" > "$T/sim.dump" 2> "$T/sim.err"
   dump_pid=$BG_PID
-  wait_for 30 bound || tap_not_ok "dexmon-sim: candump bound on $iface"
+  wait_can_receivers 30 "$iface" $((before + 1)) || tap_not_ok "dexmon-sim: candump bound on $iface"
   t0=$(date +%s.%N)
   tap_check "dexmon-sim --iface $iface --speed 4 exits 0" \
     "${pin_tx[@]}" "$sim" "$scen" --duration 2 --iface "$iface" --speed 4 --quiet

@@ -22,9 +22,11 @@ done
 ip link set lo up multicast on &&
   ip route add 224.0.0.0/4 dev lo || fail "lo multicast setup failed"
 # Emulated CPUs are slow and shared: let a reader that falls behind a burst (canplayer -t)
-# queue ~10^4 frames instead of dropping them (raise per socket with SO_RCVBUF if needed).
+# queue ~10^4 frames instead of dropping them (raise per socket with SO_RCVBUF if needed),
+# and the CPU backlog every looped-back CAN frame and LCM datagram goes through (netif_rx,
+# 1000 by default) hold 200000, because softirqs lag in a loaded TCG guest.
 sysctl -qw net.core.rmem_default=8388608 net.core.rmem_max=33554432 \
-  net.core.netdev_max_backlog=10000 || fail "sysctl net.core failed"
+  net.core.netdev_max_backlog=200000 || fail "sysctl net.core failed"
 # BLAS worker threads spin on 2 emulated CPUs; one thread is faster here.
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 "$root/vcan_scripts/setup_vcan.sh" vcan0 > /dev/null || fail "setup_vcan.sh vcan0 failed"

@@ -1,7 +1,6 @@
-# Where the bus processes of the live dexmond tests and of make demo run, and the VM's socket
-# limits; sourced by tests/integration/tools/dexmond_lib.sh and demo/bus.sh. Sets PIN_TX
-# (canplayer), PIN_RX (dexmond) and PIN_LOG (lcm-logger): command prefixes, empty when the
-# machine has one CPU.
+# Where the bus processes of the live dexmond tests and of make demo run; sourced by
+# tests/integration/tools/dexmond_lib.sh and demo/bus.sh. Sets PIN_TX (canplayer), PIN_RX
+# (dexmond) and PIN_LOG (lcm-logger): command prefixes, empty when the machine has one CPU.
 #
 # CPU layout when there are two: canplayer on CPU 0 (the loopback's softirq runs there too)
 # with the ack agent (niced); dexmond and lcm-logger on CPU 1.
@@ -12,13 +11,9 @@
 # 1.5.3 alike, with the kernel's UDP counters at 0). dexmond stays SCHED_OTHER: it is the
 # busy one, and RT throttling would stall the logger with it; it works off any lag from its
 # 8 MiB socket buffer. Both FIFO tasks sleep in poll or nanosleep between frames.
-# Also inside the VM only (a loaded TCG guest lags): socket buffers may grow to 16 MiB, so a
-# busy lcm-logger falls behind instead of dropping, and the CPU backlog the CAN loopback goes
-# through (netif_rx; 1000 frames by default) is raised, as test_replay_recordings.sh does.
+# (The VM's socket limits and CPU backlog are raised once at boot: vcan_scripts/vm/guest.sh.)
 PIN_TX=() PIN_RX=() PIN_LOG=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then PIN_TX=(taskset -c 0) PIN_RX=(taskset -c 1) PIN_LOG=(taskset -c 1); fi
-if [ "${DEXMON_VM:-}" = 1 ]; then
-  (($(cat /proc/sys/net/core/rmem_max) >= 16777216)) || echo 16777216 > /proc/sys/net/core/rmem_max
-  (($(cat /proc/sys/net/core/netdev_max_backlog) >= 200000)) || echo 200000 > /proc/sys/net/core/netdev_max_backlog
-  if chrt -f 10 true 2> /dev/null; then PIN_TX+=(chrt -f 20) PIN_LOG+=(chrt -f 20); fi
+if [ "${DEXMON_VM:-}" = 1 ] && chrt -f 10 true 2> /dev/null; then
+  PIN_TX+=(chrt -f 20) PIN_LOG+=(chrt -f 20)
 fi

@@ -3,12 +3,6 @@
 # and waiting until a busy process has worked off its backlog. Source after lib.sh.
 
 source "$DXM_ROOT/tests/integration/tools/cpu_layout.sh"
-# Frames dropped at the CPU backlogs so far (/proc/net/softnet_stat column 2, hex, a row a CPU).
-backlog_drops() {
-  local n=0 processed dropped rest
-  while read -r processed dropped rest; do n=$((n + 16#$dropped)); done < /proc/net/softnet_stat
-  echo "$n"
-}
 
 # A udpm URL on a port of its own (nothing else in the run publishes there), with a socket
 # buffer that holds seconds of dexmond's traffic.
