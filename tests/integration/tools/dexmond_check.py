@@ -442,6 +442,7 @@ def check_faults(args):
     stale_j_us = int(cfg["bus.joint_stale_periods"]) * period_us
     stale_p_us = round(float(cfg["bus.pressure_stale_s"]) * 1e6)
     lost_us = round(float(cfg["bus.node_lost_s"]) * 1e6)
+    partial_us = round(float(cfg["bus.partial_after_periods"]) * period_us)
     js = [m for _, m in log["JOINT_STATE"]]
     dex = [m for _, m in log["DEXTERITY"]]
     fr = read_frames(args.frames_file)
@@ -473,16 +474,22 @@ def check_faults(args):
                 seq = [(d.utime, bool(d.invalid_reasons & dexterity_t.INVALID_PRESSURE_STALE)) for d in dex]
             else:
                 seq = [(m.utime, bool(m.flags[node - 1] & joint_state_t.FLAG_STALE)) for m in js]
-            # Robust to messages the logger missed: no logged set flags it before the timeout
-            # (less one SYNC period), every logged one from the timeout (plus one) until the
-            # frames come back does.
-            early = [t - last for t, f in seq if last < t < last + timeout - period_us and f]
+            # Robust to messages the logger missed: no logged set flags it before the timeout,
+            # every logged one from the timeout (plus one period) until the frames come back
+            # does. Staleness is judged when a set closes (sample_sets.hpp): with the silent
+            # joint missing, at the next SYNC or at the partial deadline, whichever is first,
+            # so a set is early only if it flags it and closed, at the latest, before the
+            # timeout (the next set's utime is the next SYNC's rx time; a SYNC late on the bus
+            # lets the deadline close the set).
+            nxt = {t: u for (t, _), (u, _) in zip(seq, seq[1:])}
+            closed_by = lambda t: min(nxt.get(t, t + partial_us), t + partial_us)
+            early = [t - last for t, f in seq if last < t and f and closed_by(t) - last < timeout]
             late = [t - last for t, f in seq if last + timeout + period_us <= t < back - period_us and not f]
             first = next((t - last for t, f in seq if last < t < back and f), None)
             tap(not early and not late and first is not None,
                 f"silent node {node} ({dur:g} s): stale flagged {(first or 0) / 1000:.1f} ms after its last frame "
-                f"(timeout {timeout / 1000:g} ms; none flagged before timeout - 1 SYNC period, all from "
-                "timeout + 1 period on)",
+                f"(timeout {timeout / 1000:g} ms; none flagged by a set closed before the timeout, all "
+                "from timeout + 1 period on)",
                 f"flagged early at {early[:3]} us, not flagged at {late[:3]} us after the last frame {last}")
             gap = [d for d in dex if last + timeout + 2 * period_us < d.utime < back - period_us]
             tap(gap and not any(d.valid for d in gap),
