@@ -184,7 +184,7 @@ int main(int argc, char** argv)
         // is the same at any speed
         if (args.exit_at_end && src->stats().at_end) break;
         core.advance(src->now_us());
-        if (pub->poll_incoming() > 0) {
+        if (pub->acks_waiting() > 0) {
             dexmon::publish::Ack a;
             // live: an ack takes effect at its receive time on the bus time line (after the
             // frames received before it); a replay applies it at once, at the log's time
@@ -194,6 +194,7 @@ int main(int argc, char** argv)
                              int(a.code), int(a.instance), a.operator_name, k);
             }
         }
+        pub->flush(n < 256);
         if (g_reload) {
             g_reload = 0;
             try {
@@ -217,9 +218,9 @@ int main(int argc, char** argv)
     std::fprintf(stderr,
                  "dexmond: stopped%s%s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64 " partial), %" PRId64
                  " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, %" PRId64
-                 " late frames, final STATUS published\n",
+                 " late frames, %" PRId64 " waits for LCM, final STATUS published\n",
                  g_stop ? " by " : "", g_stop ? strsignal(int(g_stop)) : " at the end of the replay", st.frames_read,
                  core.assembler().sets(), core.assembler().partial_sets(), core.evaluations(), st.malformed_lines,
-                 st.kernel_drops, core.late_frames());
+                 st.kernel_drops, core.late_frames(), pub->ring_full_waits());
     return 0;
 }

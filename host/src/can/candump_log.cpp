@@ -1,13 +1,21 @@
-// candump -l parser and the replay FrameSource (zlib, real-time or fast pacing).
+// candump -l parser and the replay FrameSource (zlib, real-time or fast pacing; the log is
+// read and parsed ahead on a reader thread).
 #include "dexmon/can/candump_log.hpp"
 
 #include <zlib.h>
 
+#include <atomic>
 #include <cerrno>
+#include <condition_variable>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+
+#include "dexmon/util/spsc_ring.hpp"
 
 namespace dexmon::can {
 namespace {
@@ -114,21 +122,181 @@ LineKind parse_candump_line(std::string_view s, Frame& out) noexcept
 
 namespace {
 
+// Reads and parses the log on its own thread, ahead of the consumer, into a ring of frame
+// batches: a fast replay parses on one core while the daemon evaluates on the other.
+class LogReader {
+public:
+    struct Batch {
+        int64_t malformed_lines; // so far (cumulative), count
+        uint32_t n;              // frames that follow
+        uint32_t end;            // 1: the log ended after these frames
+        Frame f[256];
+    };
+
+    LogReader(const std::string& path) : path_(path)
+    {
+        gz_ = gzopen(path.c_str(), "rb");
+        if (!gz_) throw std::runtime_error(path + ": cannot open replay log: " + std::strerror(errno));
+        gzbuffer(gz_, 1 << 17);
+        gzdirect(gz_); // zlib allocates its buffers now, on this thread: the reader thread
+                       // allocates nothing (no malloc arena of its own, RSS flat)
+        thread_ = std::thread([this] { run(); });
+    }
+    ~LogReader()
+    {
+        {
+            std::lock_guard<std::mutex> lock(mu_);
+            stop_.store(true);
+        }
+        stopped_.notify_one();
+        thread_.join();
+        gzclose(gz_);
+    }
+    // The consumer: the oldest batch, waiting for the reader if none is ready (it is
+    // released by the next call).
+    const Batch& next()
+    {
+        if (held_) ring_.release();
+        uint32_t tag;
+        const void* data;
+        size_t size;
+        while (!ring_.peek(tag, data, size)) pause_us(20);
+        held_ = true;
+        return *static_cast<const Batch*>(data);
+    }
+
+private:
+    static void pause_us(long us)
+    {
+        timespec ts{0, us * 1000};
+        nanosleep(&ts, nullptr);
+    }
+    void run()
+    {
+        bool end = false;
+        while (!end) {
+            void* at;
+            while (!(at = ring_.reserve(sizeof(Batch))))
+                if (stop_.load()) return;
+                else pause_us(100);
+            auto* b = static_cast<Batch*>(at);
+            b->n = 0;
+            while (b->n < 256 && !(end = !read_next(b->f[b->n]))) ++b->n;
+            b->end = end;
+            b->malformed_lines = malformed_;
+            ring_.commit(0, offsetof(Batch, f) + b->n * sizeof(Frame));
+        }
+        // the thread ends with the source, not at the end of the log: its exit pages in
+        // libc code, which would show as RSS growth in the middle of a run
+        std::unique_lock<std::mutex> lock(mu_);
+        stopped_.wait(lock, [this] { return stop_.load(); });
+    }
+
+    // Next line into line_ (without its newline); false at the end of the file. A line
+    // longer than kMaxLineChars is consumed to its newline and reported as oversized.
+    bool next_line(std::string_view& line, bool& oversized)
+    {
+        oversized = false;
+        size_t have = 0; // bytes of the current line copied into line_
+        for (;;) {
+            if (pos_ == len_) {
+                if (eof_) break;
+                int n = gzread(gz_, blk_, sizeof blk_);
+                if (n <= 0) {
+                    int err = 0;
+                    const char* msg = gzerror(gz_, &err);
+                    if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
+                        std::fprintf(stderr, "dexmond: %s: read error after line %lld: %s\n", path_.c_str(),
+                                     line_no_, msg);
+                    eof_ = true; // closed with the source: zlib's buffers stay, so RSS stays flat
+                    break;
+                }
+                pos_ = 0;
+                len_ = size_t(n);
+            }
+            const char* b = blk_ + pos_;
+            const void* nl = std::memchr(b, '\n', len_ - pos_);
+            size_t take = nl ? size_t(static_cast<const char*>(nl) - b) : len_ - pos_;
+            if (nl && have == 0 && take <= kMaxLineChars) { // whole in the block: no copy
+                pos_ += take + 1;
+                ++line_no_;
+                line = std::string_view(b, take);
+                return true;
+            }
+            if (!oversized) {
+                if (have + take > kMaxLineChars) {
+                    oversized = true;
+                } else {
+                    std::memcpy(line_ + have, b, take);
+                    have += take;
+                }
+            }
+            pos_ += take;
+            if (nl) {
+                ++pos_;
+                ++line_no_;
+                line = std::string_view(line_, have);
+                return true;
+            }
+        }
+        if (have == 0 && !oversized) return false;
+        ++line_no_; // a last line without newline
+        line = std::string_view(line_, have);
+        return true;
+    }
+
+    // Reads lines until one parses (true) or the file ends (false).
+    bool read_next(Frame& f)
+    {
+        std::string_view line;
+        bool oversized = false;
+        while (next_line(line, oversized)) {
+            if (oversized) {
+                malformed("longer than the line limit");
+                continue;
+            }
+            LineKind k = parse_candump_line(line, f);
+            if (k == LineKind::IGNORED) continue;
+            if (k == LineKind::MALFORMED) {
+                malformed("does not parse");
+                continue;
+            }
+            return true;
+        }
+        return false;
+    }
+    void malformed(const char* why)
+    {
+        ++malformed_;
+        if (malformed_ <= 20 || malformed_ % 1000 == 0)
+            std::fprintf(stderr, "dexmond: %s:%lld: malformed line dropped (%s; %lld so far)\n", path_.c_str(),
+                         line_no_, why, (long long)malformed_);
+    }
+
+    std::string path_;
+    gzFile gz_ = nullptr;
+    bool eof_ = false;
+    char blk_[65536];
+    size_t pos_ = 0, len_ = 0;
+    char line_[kMaxLineChars];
+    long long line_no_ = 0;
+    int64_t malformed_ = 0;
+    util::SpscRing ring_{size_t(1) << 20};
+    bool held_ = false; // the consumer holds the oldest batch
+    std::atomic<bool> stop_{false};
+    std::mutex mu_;
+    std::condition_variable stopped_;
+    std::thread thread_;
+};
+
 class CandumpLogSource final : public FrameSource {
 public:
     CandumpLogSource(const std::string& path, const ReplayOptions& opt)
-        : opt_(opt), name_("replay:" + path), path_(path)
+        : opt_(opt), name_("replay:" + path), path_(path), reader_(path)
     {
-        gz_ = gzopen(path.c_str(), "rb");
-        if (!gz_)
-            throw std::runtime_error(path + ": cannot open replay log: " + std::strerror(errno));
         if (!(opt_.speed > 0.0)) opt_.speed = 1.0;
         stats_.interface_up = true;
         read_next();
-    }
-    ~CandumpLogSource() override
-    {
-        if (gz_) gzclose(gz_);
     }
 
     size_t next_batch(Frame* out, size_t max, int timeout_ms) override
@@ -195,98 +363,31 @@ private:
     }
     void at_end_wait(int timeout_ms) { sleep_us(int64_t(timeout_ms) * 1000); }
 
-    // Next line into line_ (without its newline); false at the end of the file. A line
-    // longer than kMaxLineChars is consumed to its newline and reported as oversized.
-    bool next_line(std::string_view& line, bool& oversized)
-    {
-        oversized = false;
-        size_t have = 0; // bytes of the current line copied into line_
-        for (;;) {
-            if (pos_ == len_) {
-                if (!gz_) break;
-                int n = gzread(gz_, blk_, sizeof blk_);
-                if (n <= 0) {
-                    int err = 0;
-                    const char* msg = gzerror(gz_, &err);
-                    if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
-                        std::fprintf(stderr, "dexmond: %s: read error after line %lld: %s\n", path_.c_str(),
-                                     line_no_, msg);
-                    gzclose(gz_);
-                    gz_ = nullptr;
-                    break;
-                }
-                pos_ = 0;
-                len_ = size_t(n);
-            }
-            const char* b = blk_ + pos_;
-            const void* nl = std::memchr(b, '\n', len_ - pos_);
-            size_t take = nl ? size_t(static_cast<const char*>(nl) - b) : len_ - pos_;
-            if (nl && have == 0 && take <= kMaxLineChars) { // whole in the block: no copy
-                pos_ += take + 1;
-                ++line_no_;
-                line = std::string_view(b, take);
-                return true;
-            }
-            if (!oversized) {
-                if (have + take > kMaxLineChars) {
-                    oversized = true;
-                } else {
-                    std::memcpy(line_ + have, b, take);
-                    have += take;
-                }
-            }
-            pos_ += take;
-            if (nl) {
-                ++pos_;
-                ++line_no_;
-                line = std::string_view(line_, have);
-                return true;
-            }
-        }
-        if (have == 0 && !oversized) return false;
-        ++line_no_; // a last line without newline
-        line = std::string_view(line_, have);
-        return true;
-    }
-
-    // Reads lines until one parses or the file ends.
+    // The next frame from the reader's batches into next_ (have_next_ false at the end).
     void read_next()
     {
-        have_next_ = false;
-        std::string_view line;
-        bool oversized = false;
-        while (next_line(line, oversized)) {
-            if (oversized) {
-                malformed("longer than the line limit");
-                continue;
+        while (at_ == batch_n_) {
+            if (batch_end_) {
+                have_next_ = false;
+                return;
             }
-            Frame f;
-            LineKind k = parse_candump_line(line, f);
-            if (k == LineKind::IGNORED) continue;
-            if (k == LineKind::MALFORMED) {
-                malformed("does not parse");
-                continue;
-            }
-            next_ = f;
-            have_next_ = true;
-            return;
+            const LogReader::Batch& b = reader_.next();
+            batch_ = b.f;
+            batch_n_ = b.n;
+            batch_end_ = b.end != 0;
+            at_ = 0;
+            stats_.malformed_lines = b.malformed_lines;
         }
-    }
-    void malformed(const char* why)
-    {
-        ++stats_.malformed_lines;
-        if (stats_.malformed_lines <= 20 || stats_.malformed_lines % 1000 == 0)
-            std::fprintf(stderr, "dexmond: %s:%lld: malformed line dropped (%s; %lld so far)\n", path_.c_str(),
-                         (long long)line_no_, why, (long long)stats_.malformed_lines);
+        next_ = batch_[at_++];
+        have_next_ = true;
     }
 
     ReplayOptions opt_;
     std::string name_, path_;
-    gzFile gz_ = nullptr;
-    char blk_[65536];
-    size_t pos_ = 0, len_ = 0;
-    char line_[kMaxLineChars];
-    long long line_no_ = 0;
+    LogReader reader_;
+    const Frame* batch_ = nullptr;
+    uint32_t batch_n_ = 0, at_ = 0;
+    bool batch_end_ = false;
     Frame next_;
     bool have_next_ = false;
     int64_t last_us_ = 0;

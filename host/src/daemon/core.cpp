@@ -511,10 +511,10 @@ void Core::publish_status(int64_t now_us) noexcept
     st_.sample_sets_partial = asm_.partial_sets();
     st_.evaluations = evaluations_;
     if (latency_) {
-        st_.latency_p50_us = latency_->percentile(50);
-        st_.latency_p99_us = latency_->percentile(99);
-        st_.latency_max_us = latency_->max();
-        latency_->reset();
+        const publish::LatencyWindow::Figures f = latency_->take();
+        st_.latency_p50_us = f.p50_us;
+        st_.latency_p99_us = f.p99_us;
+        st_.latency_max_us = f.max_us;
     }
     size_t ne = size_t(std::min<int64_t>(eval_n_, int64_t(eval_ns_.size())));
     if (ne) {

@@ -1,10 +1,14 @@
-// LcmPublisher: encode into a fixed buffer, lcm_publish the bytes (the generated
-// *_publish() would malloc per message); ALARM_ACK into a small fixed queue.
+// LcmPublisher: encode into the ring, lcm_publish the bytes on the publisher's thread (the
+// generated *_publish() would malloc per message); ALARM_ACK into a small fixed queue.
 #include "dexmon/publish/lcm_publisher.hpp"
 
 #include <lcm/lcm.h>
+#include <poll.h>
+#include <sys/eventfd.h>
 #include <time.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -19,6 +23,12 @@ int64_t realtime_us()
     clock_gettime(CLOCK_REALTIME, &ts);
     return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
+int64_t monotonic_us()
+{
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
 } // namespace
 
 LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, LatencyWindow* latency)
@@ -26,27 +36,41 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
 {
     lcm_ = lcm_create(url.empty() ? nullptr : url.c_str());
     if (!lcm_) throw std::runtime_error("--lcm-url '" + url + "': LCM could not start on it");
-    set_prefix(prefix);
+    wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (wake_fd_ < 0) {
+        lcm_destroy(lcm_);
+        throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
+    }
+    apply_prefix(prefix);
+    thread_ = std::thread([this] { run(); });
 }
 
 LcmPublisher::~LcmPublisher()
 {
+    stop_.store(true, std::memory_order_seq_cst);
+    uint64_t one = 1;
+    if (write(wake_fd_, &one, sizeof one) < 0) {
+    } // the thread also wakes by its poll timeout
+    thread_.join();
     if (ack_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(ack_sub_));
-    if (lcm_) lcm_destroy(lcm_);
+    lcm_destroy(lcm_);
+    close(wake_fd_);
 }
 
 void LcmPublisher::set_prefix(const std::string& p)
 {
-    ch_js_ = p + "JOINT_STATE";
-    ch_dex_ = p + "DEXTERITY";
-    ch_status_ = p + "STATUS";
-    ch_alarm_ = p + "ALARM";
-    ch_ack_ = p + "ALARM_ACK";
-    subscribe();
+    void* at = reserve(p.size());
+    std::memcpy(at, p.data(), p.size());
+    ring_.commit(PREFIX, p.size());
 }
 
-void LcmPublisher::subscribe()
+void LcmPublisher::apply_prefix(const std::string& p)
 {
+    ch_[JOINT_STATE] = p + "JOINT_STATE";
+    ch_[DEXTERITY] = p + "DEXTERITY";
+    ch_[STATUS] = p + "STATUS";
+    ch_[ALARM] = p + "ALARM";
+    ch_ack_ = p + "ALARM_ACK";
     if (ack_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(ack_sub_));
     ack_sub_ = lcm_subscribe(lcm_, ch_ack_.c_str(), &LcmPublisher::on_ack_raw, this);
 }
@@ -90,64 +114,154 @@ void LcmPublisher::on_ack_raw(const lcm_recv_buf_t* rbuf, const char*, void* use
 
 void LcmPublisher::push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us)
 {
-    if (ack_count_ == kAcks) {
+    std::lock_guard<std::mutex> lock(ack_mu_);
+    const int n = ack_count_.load(std::memory_order_relaxed);
+    if (n == kAcks) {
         std::fprintf(stderr, "dexmond: ALARM_ACK queue full, ack of code %d dropped\n", m.code);
         return;
     }
-    Ack& a = acks_[(ack_head_ + ack_count_) % kAcks];
+    Ack& a = acks_[(ack_head_ + n) % kAcks];
     a.code = m.code;
     a.instance = m.instance;
     a.recv_us = recv_us;
     std::snprintf(a.operator_name, sizeof a.operator_name, "%s", m.operator_name ? m.operator_name : "");
-    ++ack_count_;
-}
-
-int LcmPublisher::fileno() const { return lcm_get_fileno(lcm_); }
-
-int LcmPublisher::poll_incoming()
-{
-    for (int i = 0; i < 64 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
-    }
-    return ack_count_;
+    ack_count_.store(n + 1, std::memory_order_release);
 }
 
 bool LcmPublisher::pop_ack(Ack& out, int64_t not_after_us)
 {
-    if (ack_count_ == 0 || acks_[ack_head_].recv_us > not_after_us) return false;
+    std::lock_guard<std::mutex> lock(ack_mu_);
+    const int n = ack_count_.load(std::memory_order_relaxed);
+    if (n == 0 || acks_[ack_head_].recv_us > not_after_us) return false;
     out = acks_[ack_head_];
     ack_head_ = (ack_head_ + 1) % kAcks;
-    --ack_count_;
+    ack_count_.store(n - 1, std::memory_order_release);
     return true;
 }
 
-void LcmPublisher::send(const std::string& channel, int n, int64_t trigger_rx_us)
+// --- the caller's side -------------------------------------------------------------------
+
+void* LcmPublisher::reserve(size_t size)
 {
+    void* at = ring_.reserve(size);
+    if (at) return at;
+    ++full_waits_;
+    do { // the publisher is behind by the whole ring: wait for its room
+        flush(true);
+        timespec ts{0, 50000};
+        nanosleep(&ts, nullptr);
+    } while (!(at = ring_.reserve(size)));
+    return at;
+}
+
+void LcmPublisher::flush(bool caught_up)
+{
+    if (!caught_up && ring_.used() < (size_t(1) << 20)) return;
+    // Pairs with run(): it sets sleeping_ and then looks at the ring; we committed and then
+    // look at sleeping_ (both seq_cst), so one of us sees the other.
+    if (sleeping_.load(std::memory_order_seq_cst) && sleeping_.exchange(false)) {
+        uint64_t one = 1;
+        if (write(wake_fd_, &one, sizeof one) < 0) {
+        } // EAGAIN: the counter is already non-zero, the thread wakes anyway
+    }
+}
+
+// Record payload: trigger_rx_us (int64), then the encoded message.
+template <class M, class Enc>
+void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
+{
+    auto* at = static_cast<uint8_t*>(reserve(sizeof(int64_t) + kMaxMessage));
+    int n = encode(at + sizeof(int64_t), 0, int(kMaxMessage), &m);
     if (n < 0) {
-        if (errors_++ < 10) std::fprintf(stderr, "dexmond: %s: message larger than %d bytes, dropped\n", channel.c_str(), kBuf);
+        if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
         return;
     }
-    if (lcm_publish(lcm_, channel.c_str(), buf_, unsigned(n)) != 0) {
-        if (errors_++ < 10) std::fprintf(stderr, "dexmond: %s: lcm_publish failed\n", channel.c_str());
-        return;
-    }
-    if (latency_ && trigger_rx_us > 0) latency_->add(double(realtime_us() - trigger_rx_us));
+    std::memcpy(at, &trigger_rx_us, sizeof trigger_rx_us);
+    ring_.commit(tag, sizeof(int64_t) + size_t(n));
 }
 
 void LcmPublisher::joint_state(const dexmon_joint_state_t& m, int64_t trigger_rx_us)
 {
-    send(ch_js_, dexmon_joint_state_t_encode(buf_, 0, kBuf, &m), trigger_rx_us);
+    queue(JOINT_STATE, m, dexmon_joint_state_t_encode, trigger_rx_us);
 }
 void LcmPublisher::dexterity(const dexmon_dexterity_t& m, int64_t trigger_rx_us)
 {
-    send(ch_dex_, dexmon_dexterity_t_encode(buf_, 0, kBuf, &m), trigger_rx_us);
+    queue(DEXTERITY, m, dexmon_dexterity_t_encode, trigger_rx_us);
 }
-void LcmPublisher::status(const dexmon_monitor_status_t& m)
+void LcmPublisher::status(const dexmon_monitor_status_t& m) { queue(STATUS, m, dexmon_monitor_status_t_encode, 0); }
+void LcmPublisher::alarm(const dexmon_alarm_t& m) { queue(ALARM, m, dexmon_alarm_t_encode, 0); }
+
+// --- the publisher's thread ----------------------------------------------------------------
+
+// Publishes every queued record; false if there was none.
+bool LcmPublisher::drain()
 {
-    send(ch_status_, dexmon_monitor_status_t_encode(buf_, 0, kBuf, &m), 0);
+    uint32_t tag;
+    const void* data;
+    size_t size;
+    bool any = false;
+    while (ring_.peek(tag, data, size)) {
+        any = true;
+        const auto* p = static_cast<const uint8_t*>(data);
+        if (tag == PREFIX) {
+            apply_prefix(std::string(reinterpret_cast<const char*>(p), size));
+        } else {
+            int64_t trigger_rx_us;
+            std::memcpy(&trigger_rx_us, p, sizeof trigger_rx_us);
+            const std::string& ch = ch_[tag];
+            if (lcm_publish(lcm_, ch.c_str(), p + sizeof trigger_rx_us, unsigned(size - sizeof trigger_rx_us)) != 0) {
+                if (errors_++ < 10) std::fprintf(stderr, "dexmond: %s: lcm_publish failed\n", ch.c_str());
+            } else if (latency_ && trigger_rx_us > 0) {
+                latency_->add(double(realtime_us() - trigger_rx_us));
+            }
+        }
+        ring_.release();
+    }
+    return any;
 }
-void LcmPublisher::alarm(const dexmon_alarm_t& m)
+
+void LcmPublisher::handle_incoming()
 {
-    send(ch_alarm_, dexmon_alarm_t_encode(buf_, 0, kBuf, &m), 0);
+    for (int i = 0; i < 4096 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
+    }
+}
+
+void LcmPublisher::run()
+{
+    const int lcm_fd = lcm_get_fileno(lcm_);
+    pollfd fds[2] = {{wake_fd_, POLLIN, 0}, {lcm_fd, POLLIN, 0}};
+    const nfds_t nfds = lcm_fd >= 0 ? 2 : 1;
+    int64_t next_incoming_us = 0;
+    for (;;) {
+        if (drain()) {
+            // busy: look at incoming messages (acks; memq's and udpm's own echo) every 1 ms
+            const int64_t now = monotonic_us();
+            if (now >= next_incoming_us) {
+                handle_incoming();
+                next_incoming_us = now + 1000;
+            }
+            continue;
+        }
+        if (stop_.load(std::memory_order_seq_cst)) {
+            if (ring_.empty()) break;
+            continue;
+        }
+        sleeping_.store(true, std::memory_order_seq_cst);
+        if (!ring_.empty()) {
+            sleeping_.store(false, std::memory_order_seq_cst);
+            continue;
+        }
+        fds[0].revents = fds[1].revents = 0;
+        poll(fds, nfds, 200);
+        sleeping_.store(false, std::memory_order_seq_cst);
+        if (fds[0].revents) {
+            uint64_t v;
+            if (read(wake_fd_, &v, sizeof v) < 0) {
+            } // EAGAIN: another wake already took it
+        }
+        if (nfds > 1 && fds[1].revents) handle_incoming();
+    }
+    handle_incoming();
 }
 
 } // namespace dexmon::publish

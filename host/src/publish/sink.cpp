@@ -8,15 +8,29 @@ namespace dexmon::publish {
 
 void LatencyWindow::add(double us) noexcept
 {
+    std::lock_guard<std::mutex> lock(mu_);
     v_[n_ % kCapacity] = us;
     if (n_ == 0 || us > max_) max_ = us;
     ++n_;
 }
 
-double LatencyWindow::percentile(double p) noexcept
+LatencyWindow::Figures LatencyWindow::take() noexcept
 {
-    size_t n = size();
-    if (n == 0) return 0.0;
+    std::lock_guard<std::mutex> lock(mu_);
+    Figures f;
+    f.samples = n_ < kCapacity ? n_ : kCapacity;
+    if (f.samples) {
+        f.p50_us = percentile(50, f.samples);
+        f.p99_us = percentile(99, f.samples);
+        f.max_us = max_;
+    }
+    n_ = 0;
+    max_ = 0;
+    return f;
+}
+
+double LatencyWindow::percentile(double p, size_t n) noexcept
+{
     std::copy(v_.begin(), v_.begin() + long(n), scratch_.begin());
     double r = std::ceil(p / 100.0 * double(n)); // nearest rank, 1-based
     size_t k = r < 1 ? 0 : size_t(r) - 1;

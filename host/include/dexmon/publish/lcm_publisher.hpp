@@ -1,10 +1,14 @@
-// LCM edge of dexmond: encodes the core's messages into fixed buffers and lcm_publish()es
-// the bytes on <prefix>JOINT_STATE / DEXTERITY / STATUS / ALARM; receives <prefix>ALARM_ACK.
+// LCM edge of dexmond: encodes the core's messages into a ring that its own thread
+// lcm_publish()es on <prefix>JOINT_STATE / DEXTERITY / STATUS / ALARM; receives <prefix>ALARM_ACK.
 #pragma once
+#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "dexmon/publish/sink.hpp"
+#include "dexmon/util/spsc_ring.hpp"
 #include "dexmon_alarm_ack_t.h"
 
 typedef struct _lcm_t lcm_t;
@@ -18,18 +22,32 @@ struct Ack {
     int64_t recv_us;   // LCM receive time (wall clock), us since epoch
 };
 
+// The caller's thread encodes each message into a ring (8 MiB, allocated once); the
+// publisher's thread, which alone touches the lcm_t, publishes them in order and handles
+// incoming acks. So the daemon's reading of the bus never waits on LCM: a slow provider
+// (udpm under load, a log file) costs the ring's room, and only a full ring makes the
+// caller wait (counted in ring_full_waits()). The caller calls flush() after each turn of
+// its loop, not per message. Messages are never dropped; the destructor publishes every
+// queued message before LCM stops.
 class LcmPublisher final : public Sink {
 public:
-    // Throws std::runtime_error naming the URL if LCM cannot start. latency may be null.
+    // Throws std::runtime_error naming the URL if LCM cannot start. latency may be null;
+    // the publisher's thread adds to it (LatencyWindow is thread-safe).
     LcmPublisher(const std::string& url, const std::string& prefix, LatencyWindow* latency);
     ~LcmPublisher() override;
     LcmPublisher(const LcmPublisher&) = delete;
     LcmPublisher& operator=(const LcmPublisher&) = delete;
 
-    void set_prefix(const std::string& prefix); // SIGHUP: resubscribes ALARM_ACK
-    int fileno() const;
-    // Handle pending incoming messages (acks) without blocking; returns how many acks wait.
-    int poll_incoming();
+    // SIGHUP: messages queued after this call go to the new channels; ALARM_ACK is
+    // resubscribed there.
+    void set_prefix(const std::string& prefix);
+    // Wakes the publisher's thread if it sleeps. caught_up: the caller has read all of its
+    // input, so what was queued goes out now (a live bus: latency); otherwise the caller is
+    // working off a backlog and the thread is woken only once 1 MiB is queued (a fast
+    // replay: a wake-up costs ~5 us, and per turn of the loop they took 5 % of its time).
+    void flush(bool caught_up);
+    // How many received acks wait (no system call: for every turn of the main loop).
+    int acks_waiting() const { return ack_count_.load(std::memory_order_acquire); }
     // Pop the oldest received ack if it was received at or before not_after_us (a live
     // daemon still working off a backlog applies an ack where it falls in the bus time
     // line, not ahead of the frames before it); false when none is due.
@@ -40,24 +58,37 @@ public:
     void status(const dexmon_monitor_status_t& m) override;
     void alarm(const dexmon_alarm_t& m) override;
 
-    int64_t publish_errors() const { return errors_; }
+    // Times a message found the ring full and waited for the publisher's thread, count.
+    int64_t ring_full_waits() const { return full_waits_; }
 
 private:
+    enum Tag : uint32_t { JOINT_STATE, DEXTERITY, STATUS, ALARM, PREFIX, kChannels = PREFIX };
+    template <class M, class Enc> void queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us);
+    void* reserve(size_t size);
+    // publisher's thread
+    void run();
+    bool drain();
+    void handle_incoming();
+    void apply_prefix(const std::string& prefix);
     static void on_ack_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     void push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us);
-    void send(const std::string& channel, int n, int64_t trigger_rx_us);
-    void subscribe();
 
+    static constexpr size_t kMaxMessage = 16384;
+    util::SpscRing ring_{size_t(8) << 20};
+    int64_t full_waits_ = 0;
     lcm_t* lcm_ = nullptr;
     void* ack_sub_ = nullptr;
     LatencyWindow* latency_;
-    std::string ch_js_, ch_dex_, ch_status_, ch_alarm_, ch_ack_;
-    static constexpr int kBuf = 16384;
-    uint8_t buf_[kBuf];
+    std::string ch_[kChannels], ch_ack_; // publisher's thread only (after the constructor)
+    int wake_fd_ = -1;                   // eventfd: the caller wakes a sleeping publisher
+    std::atomic<bool> sleeping_{false}, stop_{false};
+    std::atomic<int64_t> errors_{0};
     static constexpr int kAcks = 32;
+    std::mutex ack_mu_;
     Ack acks_[kAcks];
-    int ack_head_ = 0, ack_count_ = 0;
-    int64_t errors_ = 0;
+    int ack_head_ = 0;
+    std::atomic<int> ack_count_{0};
+    std::thread thread_;
 };
 
 // True if an encoded alarm_ack_t is safe to hand to lcm-gen's decoder: at most 4 KiB, both

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 
 #include "dexmon_alarm_t.h"
 #include "dexmon_dexterity_t.h"
@@ -25,21 +26,25 @@ public:
 };
 
 // Latency samples (us) of the current status period: the most recent kCapacity are kept;
-// percentiles by nth_element over a preallocated copy (nearest rank).
+// percentiles by nth_element over a preallocated copy (nearest rank). Thread-safe: the
+// publisher's thread adds, the core takes the period's figures.
 class LatencyWindow {
 public:
     static constexpr size_t kCapacity = 4096;
+    struct Figures {
+        double p50_us = 0, p99_us = 0, max_us = 0; // 0 when no sample
+        size_t samples = 0;
+    };
     void add(double us) noexcept;
-    // p in [0, 100]; 0 when empty.
-    double percentile(double p) noexcept;
-    double max() const noexcept { return n_ ? max_ : 0.0; }
-    size_t size() const noexcept { return n_ < kCapacity ? n_ : kCapacity; }
-    void reset() noexcept { n_ = 0; max_ = 0; }
+    // The figures of the samples added since the last take, and a new period.
+    Figures take() noexcept;
 
 private:
+    double percentile(double p, size_t n) noexcept;
+    std::mutex mu_;
     std::array<double, kCapacity> v_{};
     std::array<double, kCapacity> scratch_{};
-    size_t n_ = 0; // samples added since reset
+    size_t n_ = 0; // samples added since the last take
     double max_ = 0;
 };
 
