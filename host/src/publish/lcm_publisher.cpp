@@ -4,6 +4,8 @@
 
 #include <lcm/lcm.h>
 #include <poll.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/eventfd.h>
 #include <time.h>
 #include <unistd.h>
@@ -41,8 +43,7 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
         lcm_destroy(lcm_);
         throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
     }
-    apply_prefix(prefix);
-    thread_ = std::thread([this] { run(); });
+    thread_ = std::thread([this, prefix] { run(prefix); });
 }
 
 LcmPublisher::~LcmPublisher()
@@ -226,8 +227,17 @@ void LcmPublisher::handle_incoming()
     }
 }
 
-void LcmPublisher::run()
+void LcmPublisher::run(const std::string& prefix)
 {
+    // Below the bus reader: when the CPU is short, the frames are read first and the messages
+    // wait in the ring. LCM's own receive thread (udpm) is created by the calls below and
+    // inherits this priority.
+    const int tid = int(syscall(SYS_gettid));
+    errno = 0;
+    const int nice_now = getpriority(PRIO_PROCESS, id_t(tid));
+    if (errno == 0 && setpriority(PRIO_PROCESS, id_t(tid), nice_now + kNiceAbove) != 0)
+        std::fprintf(stderr, "dexmond: LCM thread: setpriority: %s (it keeps the reader's priority)\n", std::strerror(errno));
+    apply_prefix(prefix);
     const int lcm_fd = lcm_get_fileno(lcm_);
     pollfd fds[2] = {{wake_fd_, POLLIN, 0}, {lcm_fd, POLLIN, 0}};
     const nfds_t nfds = lcm_fd >= 0 ? 2 : 1;

@@ -26,7 +26,9 @@ struct Ack {
 // publisher's thread, which alone touches the lcm_t, publishes them in order and handles
 // incoming acks. So the daemon's reading of the bus never waits on LCM: a slow provider
 // (udpm under load, a log file) costs the ring's room, and only a full ring makes the
-// caller wait (counted in ring_full_waits()). The caller calls flush() after each turn of
+// caller wait (counted in ring_full_waits()). The thread runs at nice +10 relative to the
+// caller, and so does LCM's own receive thread, which it creates: when the CPU is short the
+// bus is read first (no kernel drops) and publishing lags. The caller calls flush() after each turn of
 // its loop, not per message. Messages are never dropped; the destructor publishes every
 // queued message before LCM stops.
 class LcmPublisher final : public Sink {
@@ -66,7 +68,8 @@ private:
     template <class M, class Enc> void queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us);
     void* reserve(size_t size);
     // publisher's thread
-    void run();
+    static constexpr int kNiceAbove = 10; // its nice value above the caller's
+    void run(const std::string& prefix);
     bool drain();
     void handle_incoming();
     void apply_prefix(const std::string& prefix);
