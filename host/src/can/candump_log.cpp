@@ -2,6 +2,8 @@
 // read and parsed ahead on a reader thread).
 #include "dexmon/can/candump_log.hpp"
 
+#include <pthread.h>
+#include <signal.h>
 #include <zlib.h>
 
 #include <atomic>
@@ -173,6 +175,9 @@ private:
     }
     void run()
     {
+        sigset_t all; // signals go to the daemon's main thread, whose sleeps they cut short
+        sigfillset(&all);
+        pthread_sigmask(SIG_BLOCK, &all, nullptr);
         bool end = false;
         while (!end) {
             void* at;

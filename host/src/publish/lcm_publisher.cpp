@@ -4,6 +4,8 @@
 
 #include <lcm/lcm.h>
 #include <poll.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <sys/eventfd.h>
@@ -24,6 +26,14 @@ int64_t realtime_us()
     timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
     return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+// Signals (SIGTERM, SIGHUP) go to the caller's thread, whose poll they cut short; LCM's
+// receive thread, created from this one, inherits the mask.
+void block_signals()
+{
+    sigset_t all;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, nullptr);
 }
 int64_t monotonic_us()
 {
@@ -232,6 +242,7 @@ void LcmPublisher::run(const std::string& prefix)
     // Below the bus reader: when the CPU is short, the frames are read first and the messages
     // wait in the ring. LCM's own receive thread (udpm) is created by the calls below and
     // inherits this priority.
+    block_signals();
     const int tid = int(syscall(SYS_gettid));
     errno = 0;
     const int nice_now = getpriority(PRIO_PROCESS, id_t(tid));
