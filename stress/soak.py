@@ -18,6 +18,7 @@ not enforced: it depends on the machine). usage: see --help."""
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -199,6 +200,7 @@ def main():
 
     wall, cpu = run["wall_s"], run["user_s"] + run["sys_s"]
     sim_s = exp["duration_s"]
+    offline = offline_replays(args, fin, sim_s, check)
     samples = run["samples"]
     fig = dict(
         sim_s=sim_s, frames=fin["frames_total"], evaluations=fin["evaluations"],
@@ -216,8 +218,40 @@ def main():
         outside_hwm_kb_last=samples[-1][2] if samples else None,
         ru_maxrss_kb=run["maxrss_kb"], alarm_transitions=len(seen), alarms_predicted=len(pred),
         alarm_max_dt_s=round(worst, 3), alarm_thresholds=thr, loadavg_start=load0, loadavg_end=sl.loadavg(),
-        per_cycle=per_cycle, lcm_url=args.lcm_url, log=os.path.relpath(args.log, sl.ROOT))
+        per_cycle=per_cycle, lcm_url=args.lcm_url, log=os.path.relpath(args.log, sl.ROOT), offline=offline)
     return report(args, checks, fig, 0)
+
+
+def offline_replays(args, fin, sim_s, check, runs=3):
+    """The same replay without the probe, to outputs that need no network stack: LCM's
+    log-file provider (the offline evaluation of a dive; written to tmpfs when there is one, so
+    the disk is not timed) and memq (nothing written). Median of `runs` wall times; each run
+    must end with the probe run's counts."""
+    tmp = "/dev/shm" if os.path.isdir("/dev/shm") else args.out_dir
+    out_log = os.path.join(tmp, f"dexmon_soak_{os.getpid()}.lcmlog")
+    rows = []
+    for label, url in (("LCM log file (file://, tmpfs)", f"file://{out_log}?mode=w"), ("memq (no output)", "memq://")):
+        walls, cpus, size, bad = [], [], None, []
+        for _ in range(runs):
+            r = sl.run_sampled([args.dexmond, "--replay", args.log, "--fast", "--exit-at-end", "--config", args.config,
+                                "--lcm-url", url], stderr_path=os.path.join(args.out_dir, "soak.offline.log"),
+                               timeout_s=300)
+            m = re.search(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations", r["stderr"])
+            same = r["rc"] == 0 and m and tuple(map(int, m.groups())) == (
+                fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"])
+            if not same:
+                bad.append(m.group(0) if m else f"rc {r['rc']}")
+            walls.append(r["wall_s"])
+            cpus.append(r["user_s"] + r["sys_s"])
+            if url.startswith("file://"):
+                size = os.path.getsize(out_log)
+                os.unlink(out_log)
+        check(f"offline replay to {label}, {runs} runs: exit 0, the probe run's frames, sets and evaluations",
+              not bad, "; ".join(bad) or m.group(0))
+        wall, cpu = sorted(walls)[len(walls) // 2], sorted(cpus)[len(cpus) // 2]
+        rows.append(dict(output=label, wall_s=round(wall, 3), cpu_s=round(cpu, 3), walls=[round(w, 2) for w in walls],
+                         x_real_time_wall=round(sim_s / wall, 1), bytes=size))
+    return rows
 
 
 def report(args, checks, fig, _):
@@ -245,6 +279,16 @@ def report(args, checks, fig, _):
             f"| alarm transitions seen / predicted (max time error) | {fig['alarm_transitions']} / "
             f"{fig['alarms_predicted']} ({fig['alarm_max_dt_s']} s) |",
             ""]
+        lines += ["Offline replay, the same log without the probe (median of 3; goal >= 1000x real time, i.e. "
+                  f"under {fig['sim_s'] / 1000:.1f} s):", "",
+                  "| output | wall s (runs) | CPU s | x real time (wall) | goal |", "|---|---:|---:|---:|---|",
+                  f"| {fig['lcm_url']} (the run above, under the probe) | {fig['wall_s']:.2f} | {fig['cpu_s']:.2f} | "
+                  f"{fig['x_real_time_wall']} | {'yes' if fig['x_real_time_wall'] >= 1000 else 'no'} |"]
+        for o in fig["offline"]:
+            extra = f", {o['bytes'] / 1e9:.2f} GB written" if o["bytes"] else ""
+            lines.append(f"| {o['output']}{extra} | {o['wall_s']:.2f} ({', '.join(f'{w:.2f}' for w in o['walls'])}) | "
+                         f"{o['cpu_s']:.2f} | {o['x_real_time_wall']} | {'yes' if o['x_real_time_wall'] >= 1000 else 'no'} |")
+        lines.append("")
     for name, ok, detail in checks:
         lines.append(f"- {'ok' if ok else 'NOT OK'}: {name}" + (f" ({detail})" if detail else ""))
     text = "\n".join(lines) + "\n"
