@@ -162,7 +162,13 @@ public:
         uint32_t tag;
         const void* data;
         size_t size;
-        while (!ring_.peek(tag, data, size)) pause_us(20);
+        // the reader is usually far ahead; when it is not (start, a slow disk), yield a few
+        // times before sleeping, so a short log is not paced by timer slack
+        for (int spins = 0; !ring_.peek(tag, data, size); ++spins)
+            if (spins < 200)
+                std::this_thread::yield();
+            else
+                pause_us(20);
         held_ = true;
         return *static_cast<const Batch*>(data);
     }
@@ -286,7 +292,7 @@ private:
     char line_[kMaxLineChars];
     long long line_no_ = 0;
     int64_t malformed_ = 0;
-    util::SpscRing ring_{size_t(1) << 20};
+    util::SpscRing ring_{size_t(256) << 10}; // ~40 batches, ~10 k frames ahead
     bool held_ = false; // the consumer holds the oldest batch
     std::atomic<bool> stop_{false};
     std::mutex mu_;
