@@ -1,7 +1,8 @@
 """dexmond on bad input, on the host (no CAN bus needed): runs
 tests/integration/tools/dexmond_bad_input.sh (TAP) and fails on any "not ok" line, naming it.
 Bad replay lines are counted against the test's own grammar, bad YAMLs exit 2 naming
-file:line and field, SIGHUP with a bad YAML keeps the daemon running."""
+file:line and field, SIGHUP with a bad YAML keeps the daemon running, one with a new channel
+prefix moves the messages there."""
 import os
 import subprocess
 

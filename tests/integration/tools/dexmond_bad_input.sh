@@ -6,7 +6,8 @@
 # digits, '#', 0..8 byte pairs; remote frames are not data) and exit 0; a missing log and
 # YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
 # has all) exit 2 with one message naming the file, the line marked "# BAD" and the field;
-# SIGHUP with a bad YAML keeps the old configuration and the daemon running.
+# SIGHUP with a bad YAML keeps the old configuration and the daemon running; a good one with
+# another channel prefix moves the messages there from the reload on.
 # Exit statuses are checked to be 0 or 2, never >= 128 (a signal).
 # Nothing here needs a CAN bus, so it runs on the host, natively, from pytest
 # (tests/py/test_dexmond_bad_input.py), not in the VM: it would cost two minutes there.
@@ -91,9 +92,15 @@ tap_check "SIGHUP with a bad YAML: dexmond names the field and keeps the previou
 alive=0
 kill -0 "$hup" 2> /dev/null && alive=1
 tap_is "SIGHUP with a bad YAML: dexmond still running" "$alive" 1
+# SIGHUP with a good YAML naming other channels: the LCM thread takes the new prefix in
+# queue order, so what is published after the reload goes there, and nothing before it.
+dxm_config "$live" 's|^  channel_prefix: .*|  channel_prefix: DEXMON2_|'
+kill -HUP "$hup"
+wait_for_line 30 "$T/hup.err" 'reloaded' || true
+sleep 1.5
 rc=0
 bg_stop "$hup" TERM || rc=$?
-tap_is "SIGHUP with a bad YAML: then SIGTERM stops it with 0" "$rc" 0
+tap_is "SIGHUP with a bad YAML, then a good one: SIGTERM stops it with 0" "$rc" 0
 
 wait_idle 60 "$logger" || true
 sleep 0.5
@@ -101,4 +108,17 @@ bg_stop "$logger" INT || true
 rc=0
 "$DXM_PYTHON" "$DXM_ROOT/tests/integration/tools/dexmond_check.py" "${checks[@]}" || rc=$?
 tap_is "bad input: dexmond_check.py exits 0" "$rc" 0
+cat > "$T/prefix.py" << 'EOF'
+import sys
+sys.path.insert(0, sys.argv[2])
+from dexmond_check import read_log
+old, new = read_log(sys.argv[1], "DEXMON_"), read_log(sys.argv[1], "DEXMON2_")
+last_old = max(t for t, _ in old["DEXTERITY"])
+first_new = min(t for t, _ in new["DEXTERITY"])
+print(f"# reload: {len(new['DEXTERITY'])} DEXTERITY and {len(new['STATUS'])} STATUS on DEXMON2_*; "
+      f"the last on DEXMON_ {(first_new - last_old) / 1e3:.1f} ms before the first on DEXMON2_")
+sys.exit(0 if len(new["DEXTERITY"]) >= 100 and len(new["STATUS"]) >= 1 and last_old < first_new else 1)
+EOF
+tap_check "SIGHUP with a new channel prefix: DEXTERITY and STATUS on DEXMON2_* after the reload, none on DEXMON_* after it" \
+  "$DXM_PYTHON" "$T/prefix.py" "$T/bad.lcmlog" "$DXM_ROOT/tests/integration/tools"
 tap_done
