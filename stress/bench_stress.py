@@ -68,18 +68,6 @@ def excerpt(src_gz, dst, seconds):
     return n, syncs
 
 
-def timed(cmd, env=None, stdin=None):
-    """Run a command; (wall_s, cpu_s of the child, stdout, stderr)."""
-    r0 = os.times()
-    t0 = time.monotonic()
-    p = subprocess.run(cmd, env=env, stdin=stdin, capture_output=True, text=True, cwd=sl.ROOT)
-    wall = time.monotonic() - t0
-    r1 = os.times()
-    if p.returncode != 0:
-        raise RuntimeError(f"{cmd[0]}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
-    return wall, (r1.children_user - r0.children_user) + (r1.children_system - r0.children_system), p.stdout, p.stderr
-
-
 def check_pipeline(dexmon, config, samples, t0_s, window):
     """The Python pipeline's I_mean at 5 sets of the rest window vs `dexmon eval` on the same
     (q, q̇, q̈, p); returns (max relative difference, median I_mean over the window)."""
@@ -129,19 +117,28 @@ def main():
     # --- replay throughput ------------------------------------------------------------------
     log = os.path.join(a.bench_dir, "excerpt.log")
     frames, syncs = excerpt(a.recording, log, a.excerpt_s)
-    runs = []
-    for _ in range(a.repeat):
-        wall, cpu, _, err = timed([a.dexmond, "--replay", log, "--fast", "--exit-at-end", "--config", a.config,
-                                   "--lcm-url", a.lcm_url])
-        m = re.search(r"stopped at the end of the replay: (\d+) frames, (\d+) sample sets \((\d+) partial\), "
-                      r"(\d+) evaluations", err)
-        if not m or int(m.group(1)) != frames or int(m.group(4)) != syncs:
-            problems.append(f"dexmond replay: {m.group(0) if m else err[-200:]} (want {frames} frames, {syncs} sets)")
-        runs.append((cpu, wall))
-    dx_cpu = statistics.median(c for c, _ in runs)
-    dx_wall = statistics.median(w for _, w in runs)
+    tmp = "/dev/shm" if os.path.isdir("/dev/shm") else a.bench_dir
+    out_log = os.path.join(tmp, f"dexmon_bench_{os.getpid()}.lcmlog")
+    medians = {}
+    # the checked LCM URL (udpm: the live daemon's), then LCM's log-file provider on tmpfs (the
+    # offline evaluation of a recording: no network stack)
+    for url in (a.lcm_url, f"file://{out_log}?mode=w"):
+        runs = []
+        for _ in range(a.repeat):
+            wall, cpu, _, err = sl.timed([a.dexmond, "--replay", log, "--fast", "--exit-at-end", "--config", a.config,
+                                       "--lcm-url", url])
+            m = re.search(r"stopped at the end of the replay: (\d+) frames, (\d+) sample sets \((\d+) partial\), "
+                          r"(\d+) evaluations", err)
+            if not m or int(m.group(1)) != frames or int(m.group(4)) != syncs:
+                problems.append(f"dexmond replay: {m.group(0) if m else err[-200:]} (want {frames} frames, {syncs} sets)")
+            runs.append((cpu, wall))
+            if os.path.exists(out_log):
+                os.unlink(out_log)
+        medians[url] = (statistics.median(c for c, _ in runs), statistics.median(w for _, w in runs))
+    dx_cpu, dx_wall = medians[a.lcm_url]
+    fl_cpu, fl_wall = medians[f"file://{out_log}?mode=w"]
     samples = os.path.join(a.bench_dir, "python_pipeline.npz")
-    _, _, out, _ = timed([a.python, os.path.join(sl.ROOT, "stress/python_pipeline.py"), log, "--config", a.config,
+    _, _, out, _ = sl.timed([a.python, os.path.join(sl.ROOT, "stress/python_pipeline.py"), log, "--config", a.config,
                           "--samples", samples])
     py = sl.parse_kv_line("pp " + out.strip().splitlines()[-1])[1]
     if py["frames"] != frames or py["sets"] != syncs:
@@ -152,7 +149,7 @@ def main():
     if rel > 1e-9:
         problems.append(f"python pipeline I_mean differs from dexmon eval by {rel:.2e} relative")
     with open(log) as f:
-        wall_cd, cpu_cd, _, _ = timed([a.python, "-m", "cantools", "decode", "--single-line",
+        wall_cd, cpu_cd, _, _ = sl.timed([a.python, "-m", "cantools", "decode", "--single-line",
                                        os.path.join(sl.ROOT, "firmware/protocol/dexmon.dbc")], stdin=f)
     sim_s = a.excerpt_s
 
@@ -195,9 +192,14 @@ def main():
          fmt_rate(frames / cpu_cd), f"{dx_fps_cpu / (frames / cpu_cd):.0f}x faster", ""),
         ("replay throughput, frames/s of wall time", fmt_rate(dx_fps_wall), "`python -m cantools decode` alone",
          fmt_rate(frames / wall_cd), f"{dx_fps_wall / (frames / wall_cd):.0f}x faster", ""),
-        (f"offline replay, x real time ({sim_s:g} s recording; CPU / wall)", f"{sim_s / dx_cpu:.0f} / {sim_s / dx_wall:.0f}",
+        (f"offline replay, x real time ({sim_s:g} s recording, start-up included; CPU / wall), LCM udpm",
+         f"{sim_s / dx_cpu:.0f} / {sim_s / dx_wall:.0f}",
          "Python pipeline", f"{sim_s / py['cpu_s']:.1f} / {sim_s / py['wall_s']:.1f}", "",
-         ">= 1000x: " + ("yes" if sim_s / dx_cpu >= 1000 else "no")),
+         ">= 1000x: " + ("yes" if sim_s / dx_wall >= 1000 else "no") + " (1-hour figures: `make soak`)"),
+        (f"offline replay, x real time ({sim_s:g} s recording, start-up included; CPU / wall), LCM log file",
+         f"{sim_s / fl_cpu:.0f} / {sim_s / fl_wall:.0f}",
+         "Python pipeline", f"{sim_s / py['cpu_s']:.1f} / {sim_s / py['wall_s']:.1f}", "",
+         ">= 1000x: " + ("yes" if sim_s / fl_wall >= 1000 else "no")),
     ]
     for r in lat:
         if "lat_p50_us" not in r or r["lat_p50_us"] is None:

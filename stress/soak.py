@@ -233,16 +233,18 @@ def offline_replays(args, fin, sim_s, check, runs=3):
     for label, url in (("LCM log file (file://, tmpfs)", f"file://{out_log}?mode=w"), ("memq (no output)", "memq://")):
         walls, cpus, size, bad = [], [], None, []
         for _ in range(runs):
-            r = sl.run_sampled([args.dexmond, "--replay", args.log, "--fast", "--exit-at-end", "--config", args.config,
-                                "--lcm-url", url], stderr_path=os.path.join(args.out_dir, "soak.offline.log"),
-                               timeout_s=300)
-            m = re.search(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations", r["stderr"])
-            same = r["rc"] == 0 and m and tuple(map(int, m.groups())) == (
+            try:  # timed to the process's end (run_sampled's wall time is in steps of its period)
+                wall, cpu, _, err = sl.timed([args.dexmond, "--replay", args.log, "--fast", "--exit-at-end",
+                                              "--config", args.config, "--lcm-url", url])
+            except RuntimeError as e:
+                wall, cpu, err = float("nan"), float("nan"), str(e)
+            m = re.search(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations", err)
+            same = m and tuple(map(int, m.groups())) == (
                 fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"])
             if not same:
-                bad.append(m.group(0) if m else f"rc {r['rc']}")
-            walls.append(r["wall_s"])
-            cpus.append(r["user_s"] + r["sys_s"])
+                bad.append(m.group(0) if m else err[-200:])
+            walls.append(wall)
+            cpus.append(cpu)
             if url.startswith("file://"):
                 size = os.path.getsize(out_log)
                 os.unlink(out_log)

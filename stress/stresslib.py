@@ -190,6 +190,18 @@ def run_sampled(cmd, env=None, period_s=0.25, stderr_path=None, timeout_s=600, p
                 maxrss_kb=rusage.ru_maxrss, samples=samples, stderr=err)
 
 
+def timed(cmd, env=None, stdin=None):
+    """Run a command; (wall_s, cpu_s of the child, stdout, stderr)."""
+    r0 = os.times()
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, env=env, stdin=stdin, capture_output=True, text=True, cwd=ROOT)
+    wall = time.monotonic() - t0
+    r1 = os.times()
+    if p.returncode != 0:
+        raise RuntimeError(f"{cmd[0]}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+    return wall, (r1.children_user - r0.children_user) + (r1.children_system - r0.children_system), p.stdout, p.stderr
+
+
 def loadavg():
     with open("/proc/loadavg") as f:
         return float(f.read().split()[0])
