@@ -179,6 +179,9 @@ int main(int argc, char** argv)
         if (next > now && next - now < 20000) timeout_ms = int((next - now) / 1000) + 1;
         size_t n = src->next_batch(frames, 256, timeout_ms);
         core.set_source_stats(src->stats());
+        // a full batch (a live recvmmsg's 64 frames, a replay's 256): more input waits, so
+        // this turn's messages go through the LCM thread's ring, not inline
+        pub->set_backlog(n >= 64);
         for (size_t i = 0; i < n; ++i) core.on_frame(frames[i]);
         // a replay ends at its last frame's time (not the wall clock), so the final STATUS
         // is the same at any speed
@@ -194,7 +197,7 @@ int main(int argc, char** argv)
                              int(a.code), int(a.instance), a.operator_name, k);
             }
         }
-        pub->flush(n < 256);
+        pub->flush();
         if (g_reload) {
             g_reload = 0;
             try {

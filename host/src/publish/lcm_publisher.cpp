@@ -1,4 +1,4 @@
-// LcmPublisher: encode into the ring, lcm_publish the bytes on the publisher's thread (the
+// LcmPublisher: encode and lcm_publish inline, or into the ring for the publisher's thread (the
 // generated *_publish() would malloc per message); ALARM_ACK into a small fixed queue.
 #include "dexmon/publish/lcm_publisher.hpp"
 
@@ -6,8 +6,6 @@
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
-#include <sys/resource.h>
-#include <sys/syscall.h>
 #include <sys/eventfd.h>
 #include <time.h>
 #include <unistd.h>
@@ -27,8 +25,7 @@ int64_t realtime_us()
     clock_gettime(CLOCK_REALTIME, &ts);
     return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
-// Signals (SIGTERM, SIGHUP) go to the caller's thread, whose poll they cut short; LCM's
-// receive thread, created from this one, inherits the mask.
+// Signals (SIGTERM, SIGHUP) go to the caller's thread, whose poll they cut short.
 void block_signals()
 {
     sigset_t all;
@@ -53,7 +50,16 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
         lcm_destroy(lcm_);
         throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
     }
-    thread_ = std::thread([this, prefix] { run(prefix); });
+    // LCM's udpm receive thread is created by the first subscription: from here, with the
+    // signals blocked, so it inherits a mask that leaves SIGTERM/SIGHUP to the main thread
+    // (and the caller's priority: it also carries the acks)
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    apply_prefix(prefix);
+    lcm_fd_ = lcm_get_fileno(lcm_);
+    thread_ = std::thread([this] { run(); });
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
 
 LcmPublisher::~LcmPublisher()
@@ -70,9 +76,12 @@ LcmPublisher::~LcmPublisher()
 
 void LcmPublisher::set_prefix(const std::string& p)
 {
-    void* at = reserve(p.size());
-    std::memcpy(at, p.data(), p.size());
-    ring_.commit(PREFIX, p.size());
+    while (!ring_.empty()) { // the publisher's thread reads ch_ while it publishes
+        wake();
+        timespec ts{0, 200000};
+        nanosleep(&ts, nullptr);
+    }
+    apply_prefix(p);
 }
 
 void LcmPublisher::apply_prefix(const std::string& p)
@@ -158,16 +167,21 @@ void* LcmPublisher::reserve(size_t size)
     if (at) return at;
     ++full_waits_;
     do { // the publisher is behind by the whole ring: wait for its room
-        flush(true);
+        wake();
         timespec ts{0, 50000};
         nanosleep(&ts, nullptr);
     } while (!(at = ring_.reserve(size)));
     return at;
 }
 
-void LcmPublisher::flush(bool caught_up)
+void LcmPublisher::flush()
 {
-    if (!caught_up && ring_.used() < (size_t(1) << 20)) return;
+    if (ring_.empty() || (backlog_ && ring_.used() < (size_t(64) << 10))) return;
+    wake();
+}
+
+void LcmPublisher::wake()
+{
     // Pairs with run(): it sets sleeping_ and then looks at the ring; we committed and then
     // look at sleeping_ (both seq_cst), so one of us sees the other.
     if (sleeping_.load(std::memory_order_seq_cst) && sleeping_.exchange(false)) {
@@ -177,10 +191,20 @@ void LcmPublisher::flush(bool caught_up)
     }
 }
 
-// Record payload: trigger_rx_us (int64), then the encoded message.
+// Inline when caught up and nothing is queued; else a record: trigger_rx_us (int64), then
+// the encoded message.
 template <class M, class Enc>
 void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
 {
+    if (!backlog_ && ring_.empty()) {
+        int n = encode(buf_, 0, int(kMaxMessage), &m);
+        if (n < 0) {
+            if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
+            return;
+        }
+        publish(tag, buf_, size_t(n), trigger_rx_us);
+        return;
+    }
     auto* at = static_cast<uint8_t*>(reserve(sizeof(int64_t) + kMaxMessage));
     int n = encode(at + sizeof(int64_t), 0, int(kMaxMessage), &m);
     if (n < 0) {
@@ -204,6 +228,16 @@ void LcmPublisher::alarm(const dexmon_alarm_t& m) { queue(ALARM, m, dexmon_alarm
 
 // --- the publisher's thread ----------------------------------------------------------------
 
+void LcmPublisher::publish(Tag tag, const uint8_t* data, size_t size, int64_t trigger_rx_us)
+{
+    const std::string& ch = ch_[tag];
+    if (lcm_publish(lcm_, ch.c_str(), data, unsigned(size)) != 0) {
+        if (errors_++ < 10) std::fprintf(stderr, "dexmond: %s: lcm_publish failed\n", ch.c_str());
+    } else if (latency_ && trigger_rx_us > 0) {
+        latency_->add(double(realtime_us() - trigger_rx_us));
+    }
+}
+
 // Publishes every queued record; false if there was none.
 bool LcmPublisher::drain()
 {
@@ -214,18 +248,9 @@ bool LcmPublisher::drain()
     while (ring_.peek(tag, data, size)) {
         any = true;
         const auto* p = static_cast<const uint8_t*>(data);
-        if (tag == PREFIX) {
-            apply_prefix(std::string(reinterpret_cast<const char*>(p), size));
-        } else {
-            int64_t trigger_rx_us;
-            std::memcpy(&trigger_rx_us, p, sizeof trigger_rx_us);
-            const std::string& ch = ch_[tag];
-            if (lcm_publish(lcm_, ch.c_str(), p + sizeof trigger_rx_us, unsigned(size - sizeof trigger_rx_us)) != 0) {
-                if (errors_++ < 10) std::fprintf(stderr, "dexmond: %s: lcm_publish failed\n", ch.c_str());
-            } else if (latency_ && trigger_rx_us > 0) {
-                latency_->add(double(realtime_us() - trigger_rx_us));
-            }
-        }
+        int64_t trigger_rx_us;
+        std::memcpy(&trigger_rx_us, p, sizeof trigger_rx_us);
+        publish(Tag(tag), p + sizeof trigger_rx_us, size - sizeof trigger_rx_us, trigger_rx_us);
         ring_.release();
     }
     return any;
@@ -237,21 +262,11 @@ void LcmPublisher::handle_incoming()
     }
 }
 
-void LcmPublisher::run(const std::string& prefix)
+void LcmPublisher::run()
 {
-    // Below the bus reader: when the CPU is short, the frames are read first and the messages
-    // wait in the ring. LCM's own receive thread (udpm) is created by the calls below and
-    // inherits this priority.
     block_signals();
-    const int tid = int(syscall(SYS_gettid));
-    errno = 0;
-    const int nice_now = getpriority(PRIO_PROCESS, id_t(tid));
-    if (errno == 0 && setpriority(PRIO_PROCESS, id_t(tid), nice_now + kNiceAbove) != 0)
-        std::fprintf(stderr, "dexmond: LCM thread: setpriority: %s (it keeps the reader's priority)\n", std::strerror(errno));
-    apply_prefix(prefix);
-    const int lcm_fd = lcm_get_fileno(lcm_);
-    pollfd fds[2] = {{wake_fd_, POLLIN, 0}, {lcm_fd, POLLIN, 0}};
-    const nfds_t nfds = lcm_fd >= 0 ? 2 : 1;
+    pollfd fds[2] = {{wake_fd_, POLLIN, 0}, {lcm_fd_, POLLIN, 0}};
+    const nfds_t nfds = lcm_fd_ >= 0 ? 2 : 1;
     int64_t next_incoming_us = 0;
     for (;;) {
         if (drain()) {

@@ -22,32 +22,36 @@ struct Ack {
     int64_t recv_us;   // LCM receive time (wall clock), us since epoch
 };
 
-// The caller's thread encodes each message into a ring (8 MiB, allocated once); the
-// publisher's thread, which alone touches the lcm_t, publishes them in order and handles
-// incoming acks. So the daemon's reading of the bus never waits on LCM: a slow provider
-// (udpm under load, a log file) costs the ring's room, and only a full ring makes the
-// caller wait (counted in ring_full_waits()). The thread runs at nice +10 relative to the
-// caller, and so does LCM's own receive thread, which it creates: when the CPU is short the
-// bus is read first (no kernel drops) and publishing lags. The caller calls flush() after each turn of
-// its loop, not per message. Messages are never dropped; the destructor publishes every
-// queued message before LCM stops.
+// Two ways out, in one order. While the caller keeps up with its input (set_backlog(false))
+// and nothing is queued, a message is encoded and lcm_publish()ed at once on the caller's
+// thread: the lowest latency, no hand-off. While the caller works off a backlog (a full read
+// batch: a fast replay, a live bus it fell behind on), messages are encoded into a ring (8 MiB,
+// allocated once) that the publisher's thread publishes in order, so reading never waits on
+// LCM; only a full ring makes the caller wait (ring_full_waits()). A message goes inline only
+// when the ring is empty, so the order is kept. The publisher's thread also handles incoming
+// acks (LCM functions are thread-safe: lcm.h). It runs at the caller's priority: at nice +10 it
+// starved in the VM beside a FIFO lcm-logger and never emptied the ring again (make demo lost
+// 41 k frames). Messages are never dropped; the destructor publishes every queued message
+// before LCM stops.
 class LcmPublisher final : public Sink {
 public:
     // Throws std::runtime_error naming the URL if LCM cannot start. latency may be null;
-    // the publisher's thread adds to it (LatencyWindow is thread-safe).
+    // both threads add to it (LatencyWindow is thread-safe).
     LcmPublisher(const std::string& url, const std::string& prefix, LatencyWindow* latency);
     ~LcmPublisher() override;
     LcmPublisher(const LcmPublisher&) = delete;
     LcmPublisher& operator=(const LcmPublisher&) = delete;
 
-    // SIGHUP: messages queued after this call go to the new channels; ALARM_ACK is
-    // resubscribed there.
+    // SIGHUP: waits until the queued messages are out, then the next go to the new channels;
+    // ALARM_ACK is resubscribed there.
     void set_prefix(const std::string& prefix);
-    // Wakes the publisher's thread if it sleeps. caught_up: the caller has read all of its
-    // input, so what was queued goes out now (a live bus: latency); otherwise the caller is
-    // working off a backlog and the thread is woken only once 1 MiB is queued (a fast
-    // replay: a wake-up costs ~5 us, and per turn of the loop they took 5 % of its time).
-    void flush(bool caught_up);
+    // For the messages of the caller's next turn: true when it read a full batch (more input
+    // waits), false when it has caught up.
+    void set_backlog(bool backlog) { backlog_ = backlog; }
+    // At the end of the caller's turn: wakes the publisher's thread if messages are queued
+    // and it sleeps; while working off a backlog only once 64 KiB (~130 messages) are queued
+    // (a wake-up costs ~5 us; one per turn took 5 % of a fast replay's time).
+    void flush();
     // How many received acks wait (no system call: for every turn of the main loop).
     int acks_waiting() const { return ack_count_.load(std::memory_order_acquire); }
     // Pop the oldest received ack if it was received at or before not_after_us (a live
@@ -64,12 +68,13 @@ public:
     int64_t ring_full_waits() const { return full_waits_; }
 
 private:
-    enum Tag : uint32_t { JOINT_STATE, DEXTERITY, STATUS, ALARM, PREFIX, kChannels = PREFIX };
+    enum Tag : uint32_t { JOINT_STATE, DEXTERITY, STATUS, ALARM, kChannels };
     template <class M, class Enc> void queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us);
     void* reserve(size_t size);
+    void wake();
+    void publish(Tag tag, const uint8_t* data, size_t size, int64_t trigger_rx_us); // either thread
     // publisher's thread
-    static constexpr int kNiceAbove = 10; // its nice value above the caller's
-    void run(const std::string& prefix);
+    void run();
     bool drain();
     void handle_incoming();
     void apply_prefix(const std::string& prefix);
@@ -79,11 +84,14 @@ private:
     static constexpr size_t kMaxMessage = 16384;
     util::SpscRing ring_{size_t(8) << 20};
     int64_t full_waits_ = 0;
+    bool backlog_ = false;
+    uint8_t buf_[kMaxMessage]; // the caller's inline encoding
     lcm_t* lcm_ = nullptr;
     void* ack_sub_ = nullptr;
     LatencyWindow* latency_;
-    std::string ch_[kChannels], ch_ack_; // publisher's thread only (after the constructor)
+    std::string ch_[kChannels], ch_ack_; // changed by the caller only with the ring empty
     int wake_fd_ = -1;                   // eventfd: the caller wakes a sleeping publisher
+    int lcm_fd_ = -1;                    // LCM's notification of incoming messages
     std::atomic<bool> sleeping_{false}, stop_{false};
     std::atomic<int64_t> errors_{0};
     static constexpr int kAcks = 32;
