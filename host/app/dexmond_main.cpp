@@ -187,7 +187,7 @@ int main(int argc, char** argv)
         // is the same at any speed
         if (args.exit_at_end && src->stats().at_end) break;
         core.advance(src->now_us());
-        if (pub->acks_waiting() > 0) {
+        if (pub->poll_incoming() > 0) {
             dexmon::publish::Ack a;
             // live: an ack takes effect at its receive time on the bus time line (after the
             // frames received before it); a replay applies it at once, at the log's time

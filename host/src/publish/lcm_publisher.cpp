@@ -32,12 +32,6 @@ void block_signals()
     sigfillset(&all);
     pthread_sigmask(SIG_BLOCK, &all, nullptr);
 }
-int64_t monotonic_us()
-{
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
 } // namespace
 
 LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, LatencyWindow* latency)
@@ -57,7 +51,7 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
     sigfillset(&all);
     pthread_sigmask(SIG_BLOCK, &all, &old);
     apply_prefix(prefix);
-    lcm_fd_ = lcm_get_fileno(lcm_);
+    lcm_get_fileno(lcm_);
     thread_ = std::thread([this] { run(); });
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
@@ -256,28 +250,19 @@ bool LcmPublisher::drain()
     return any;
 }
 
-void LcmPublisher::handle_incoming()
+int LcmPublisher::poll_incoming()
 {
-    for (int i = 0; i < 4096 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
+    for (int i = 0; i < 64 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
     }
+    return ack_count_.load(std::memory_order_acquire);
 }
 
 void LcmPublisher::run()
 {
     block_signals();
-    pollfd fds[2] = {{wake_fd_, POLLIN, 0}, {lcm_fd_, POLLIN, 0}};
-    const nfds_t nfds = lcm_fd_ >= 0 ? 2 : 1;
-    int64_t next_incoming_us = 0;
+    pollfd fd = {wake_fd_, POLLIN, 0};
     for (;;) {
-        if (drain()) {
-            // busy: look at incoming messages (acks; memq's and udpm's own echo) every 1 ms
-            const int64_t now = monotonic_us();
-            if (now >= next_incoming_us) {
-                handle_incoming();
-                next_incoming_us = now + 1000;
-            }
-            continue;
-        }
+        if (drain()) continue;
         if (stop_.load(std::memory_order_seq_cst)) {
             if (ring_.empty()) break;
             continue;
@@ -287,17 +272,15 @@ void LcmPublisher::run()
             sleeping_.store(false, std::memory_order_seq_cst);
             continue;
         }
-        fds[0].revents = fds[1].revents = 0;
-        poll(fds, nfds, 200);
+        fd.revents = 0;
+        poll(&fd, 1, 200);
         sleeping_.store(false, std::memory_order_seq_cst);
-        if (fds[0].revents) {
+        if (fd.revents) {
             uint64_t v;
             if (read(wake_fd_, &v, sizeof v) < 0) {
             } // EAGAIN: another wake already took it
         }
-        if (nfds > 1 && fds[1].revents) handle_incoming();
     }
-    handle_incoming();
 }
 
 } // namespace dexmon::publish

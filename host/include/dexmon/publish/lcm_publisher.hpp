@@ -28,11 +28,11 @@ struct Ack {
 // batch: a fast replay, a live bus it fell behind on), messages are encoded into a ring (8 MiB,
 // allocated once) that the publisher's thread publishes in order, so reading never waits on
 // LCM; only a full ring makes the caller wait (ring_full_waits()). A message goes inline only
-// when the ring is empty, so the order is kept. The publisher's thread also handles incoming
-// acks (LCM functions are thread-safe: lcm.h). It runs at the caller's priority: at nice +10 it
-// starved in the VM beside a FIFO lcm-logger and never emptied the ring again (make demo lost
-// 41 k frames). Messages are never dropped; the destructor publishes every queued message
-// before LCM stops.
+// when the ring is empty, so the order is kept (LCM functions are thread-safe: lcm.h; the
+// caller handles incoming acks, poll_incoming()). The publisher's thread runs at the caller's
+// priority: at nice +10 it starved in the VM beside a FIFO lcm-logger and never emptied the
+// ring again (make demo lost 41 k frames). Messages are never dropped; the destructor
+// publishes every queued message before LCM stops.
 class LcmPublisher final : public Sink {
 public:
     // Throws std::runtime_error naming the URL if LCM cannot start. latency may be null;
@@ -52,8 +52,11 @@ public:
     // and it sleeps; while working off a backlog only once 64 KiB (~130 messages) are queued
     // (a wake-up costs ~5 us; one per turn took 5 % of a fast replay's time).
     void flush();
-    // How many received acks wait (no system call: for every turn of the main loop).
-    int acks_waiting() const { return ack_count_.load(std::memory_order_acquire); }
+    // Handle pending incoming messages (acks) without blocking, on the caller's thread, every
+    // turn of its loop; returns how many acks wait. (On the LCM thread, waiting for LCM's
+    // notification, acks came late under load: make demo in the VM applied 31 of 143, all
+    // after the run; handled here, 149 of 149.)
+    int poll_incoming();
     // Pop the oldest received ack if it was received at or before not_after_us (a live
     // daemon still working off a backlog applies an ack where it falls in the bus time
     // line, not ahead of the frames before it); false when none is due.
@@ -76,7 +79,6 @@ private:
     // publisher's thread
     void run();
     bool drain();
-    void handle_incoming();
     void apply_prefix(const std::string& prefix);
     static void on_ack_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     void push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us);
@@ -91,7 +93,6 @@ private:
     LatencyWindow* latency_;
     std::string ch_[kChannels], ch_ack_; // changed by the caller only with the ring empty
     int wake_fd_ = -1;                   // eventfd: the caller wakes a sleeping publisher
-    int lcm_fd_ = -1;                    // LCM's notification of incoming messages
     std::atomic<bool> sleeping_{false}, stop_{false};
     std::atomic<int64_t> errors_{0};
     static constexpr int kAcks = 32;
