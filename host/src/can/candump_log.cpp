@@ -2,8 +2,6 @@
 // read and parsed ahead on a reader thread).
 #include "dexmon/can/candump_log.hpp"
 
-#include <pthread.h>
-#include <signal.h>
 #include <zlib.h>
 
 #include <atomic>
@@ -17,6 +15,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "dexmon/util/signals.hpp"
 #include "dexmon/util/spsc_ring.hpp"
 
 namespace dexmon::can {
@@ -36,6 +35,12 @@ constexpr HexTable kHex;
 inline int hexval(char c) noexcept { return kHex.v[uint8_t(c)]; }
 
 bool is_blank(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+void sleep_us(int64_t us) noexcept
+{
+    timespec ts{time_t(us / 1000000), long(us % 1000000) * 1000};
+    nanosleep(&ts, nullptr); // a signal cuts it short; the caller loops
+}
 
 int64_t mono_us() noexcept
 {
@@ -142,6 +147,7 @@ public:
         gzbuffer(gz_, 1 << 17);
         gzdirect(gz_); // zlib allocates its buffers now, on this thread: the reader thread
                        // allocates nothing (no malloc arena of its own, RSS flat)
+        util::SignalsBlocked quiet; // signals go to the daemon's main thread
         thread_ = std::thread([this] { run(); });
     }
     ~LogReader()
@@ -168,28 +174,20 @@ public:
             if (spins < 200)
                 std::this_thread::yield();
             else
-                pause_us(20);
+                sleep_us(20);
         held_ = true;
         return *static_cast<const Batch*>(data);
     }
 
 private:
-    static void pause_us(long us)
-    {
-        timespec ts{0, us * 1000};
-        nanosleep(&ts, nullptr);
-    }
     void run()
     {
-        sigset_t all; // signals go to the daemon's main thread, whose sleeps they cut short
-        sigfillset(&all);
-        pthread_sigmask(SIG_BLOCK, &all, nullptr);
         bool end = false;
         while (!end) {
             void* at;
             while (!(at = ring_.reserve(sizeof(Batch))))
                 if (stop_.load()) return;
-                else pause_us(100);
+                else sleep_us(100);
             auto* b = static_cast<Batch*>(at);
             b->n = 0;
             while (b->n < 256 && !(end = !read_next(b->f[b->n]))) ++b->n;
@@ -358,11 +356,6 @@ private:
     int64_t due_mono_us(int64_t log_us) const
     {
         return start_mono_us_ + int64_t(double(log_us - start_log_us_) / opt_.speed);
-    }
-    static void sleep_us(int64_t us)
-    {
-        timespec ts{time_t(us / 1000000), long(us % 1000000) * 1000};
-        nanosleep(&ts, nullptr); // a signal cuts it short; the caller loops
     }
     void mark_end()
     {

@@ -4,8 +4,6 @@
 
 #include <lcm/lcm.h>
 #include <poll.h>
-#include <pthread.h>
-#include <signal.h>
 #include <sys/eventfd.h>
 #include <time.h>
 #include <unistd.h>
@@ -14,6 +12,8 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+
+#include "dexmon/util/signals.hpp"
 
 #include "dexmon_alarm_ack_t.h"
 
@@ -24,13 +24,6 @@ int64_t realtime_us()
     timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
     return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-// Signals (SIGTERM, SIGHUP) go to the caller's thread, whose poll they cut short.
-void block_signals()
-{
-    sigset_t all;
-    sigfillset(&all);
-    pthread_sigmask(SIG_BLOCK, &all, nullptr);
 }
 } // namespace
 
@@ -44,16 +37,12 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
         lcm_destroy(lcm_);
         throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
     }
-    // LCM's udpm receive thread is created by the first subscription: from here, with the
-    // signals blocked, so it inherits a mask that leaves SIGTERM/SIGHUP to the main thread
-    // (and the caller's priority: it also carries the acks)
-    sigset_t all, old;
-    sigfillset(&all);
-    pthread_sigmask(SIG_BLOCK, &all, &old);
+    // LCM's udpm receive thread is created by the first subscription; it and the publisher's
+    // thread start with the signals blocked (and the caller's priority: it carries the acks)
+    util::SignalsBlocked quiet;
     apply_prefix(prefix);
     lcm_get_fileno(lcm_);
     thread_ = std::thread([this] { run(); });
-    pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
 
 LcmPublisher::~LcmPublisher()
@@ -128,28 +117,24 @@ void LcmPublisher::on_ack_raw(const lcm_recv_buf_t* rbuf, const char*, void* use
 
 void LcmPublisher::push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us)
 {
-    std::lock_guard<std::mutex> lock(ack_mu_);
-    const int n = ack_count_.load(std::memory_order_relaxed);
-    if (n == kAcks) {
+    if (ack_count_ == kAcks) {
         std::fprintf(stderr, "dexmond: ALARM_ACK queue full, ack of code %d dropped\n", m.code);
         return;
     }
-    Ack& a = acks_[(ack_head_ + n) % kAcks];
+    Ack& a = acks_[(ack_head_ + ack_count_) % kAcks];
     a.code = m.code;
     a.instance = m.instance;
     a.recv_us = recv_us;
     std::snprintf(a.operator_name, sizeof a.operator_name, "%s", m.operator_name ? m.operator_name : "");
-    ack_count_.store(n + 1, std::memory_order_release);
+    ++ack_count_;
 }
 
 bool LcmPublisher::pop_ack(Ack& out, int64_t not_after_us)
 {
-    std::lock_guard<std::mutex> lock(ack_mu_);
-    const int n = ack_count_.load(std::memory_order_relaxed);
-    if (n == 0 || acks_[ack_head_].recv_us > not_after_us) return false;
+    if (ack_count_ == 0 || acks_[ack_head_].recv_us > not_after_us) return false;
     out = acks_[ack_head_];
     ack_head_ = (ack_head_ + 1) % kAcks;
-    ack_count_.store(n - 1, std::memory_order_release);
+    --ack_count_;
     return true;
 }
 
@@ -190,22 +175,19 @@ void LcmPublisher::wake()
 template <class M, class Enc>
 void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
 {
-    if (!backlog_ && ring_.empty()) {
-        int n = encode(buf_, 0, int(kMaxMessage), &m);
-        if (n < 0) {
-            if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
-            return;
-        }
-        publish(tag, buf_, size_t(n), trigger_rx_us);
-        return;
-    }
-    auto* at = static_cast<uint8_t*>(reserve(sizeof(int64_t) + kMaxMessage));
-    int n = encode(at + sizeof(int64_t), 0, int(kMaxMessage), &m);
+    const bool now = !backlog_ && ring_.empty();
+    auto* rec = now ? nullptr : static_cast<uint8_t*>(reserve(sizeof(int64_t) + kMaxMessage));
+    uint8_t* at = now ? buf_ : rec + sizeof(int64_t);
+    const int n = encode(at, 0, int(kMaxMessage), &m);
     if (n < 0) {
         if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
         return;
     }
-    std::memcpy(at, &trigger_rx_us, sizeof trigger_rx_us);
+    if (now) {
+        publish(tag, at, size_t(n), trigger_rx_us);
+        return;
+    }
+    std::memcpy(rec, &trigger_rx_us, sizeof trigger_rx_us);
     ring_.commit(tag, sizeof(int64_t) + size_t(n));
 }
 
@@ -220,8 +202,7 @@ void LcmPublisher::dexterity(const dexmon_dexterity_t& m, int64_t trigger_rx_us)
 void LcmPublisher::status(const dexmon_monitor_status_t& m) { queue(STATUS, m, dexmon_monitor_status_t_encode, 0); }
 void LcmPublisher::alarm(const dexmon_alarm_t& m) { queue(ALARM, m, dexmon_alarm_t_encode, 0); }
 
-// --- the publisher's thread ----------------------------------------------------------------
-
+// Either thread: the caller inline, the publisher's thread from the ring.
 void LcmPublisher::publish(Tag tag, const uint8_t* data, size_t size, int64_t trigger_rx_us)
 {
     const std::string& ch = ch_[tag];
@@ -231,6 +212,15 @@ void LcmPublisher::publish(Tag tag, const uint8_t* data, size_t size, int64_t tr
         latency_->add(double(realtime_us() - trigger_rx_us));
     }
 }
+
+int LcmPublisher::poll_incoming()
+{
+    for (int i = 0; i < 64 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
+    }
+    return ack_count_;
+}
+
+// --- the publisher's thread ----------------------------------------------------------------
 
 // Publishes every queued record; false if there was none.
 bool LcmPublisher::drain()
@@ -250,16 +240,8 @@ bool LcmPublisher::drain()
     return any;
 }
 
-int LcmPublisher::poll_incoming()
-{
-    for (int i = 0; i < 64 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
-    }
-    return ack_count_.load(std::memory_order_acquire);
-}
-
 void LcmPublisher::run()
 {
-    block_signals();
     pollfd fd = {wake_fd_, POLLIN, 0};
     for (;;) {
         if (drain()) continue;

@@ -18,10 +18,10 @@ LatencyWindow::Figures LatencyWindow::take() noexcept
 {
     std::lock_guard<std::mutex> lock(mu_);
     Figures f;
-    f.samples = n_ < kCapacity ? n_ : kCapacity;
-    if (f.samples) {
-        f.p50_us = percentile(50, f.samples);
-        f.p99_us = percentile(99, f.samples);
+    const size_t n = n_ < kCapacity ? n_ : kCapacity;
+    if (n) {
+        f.p50_us = percentile(50, n);
+        f.p99_us = percentile(99, n);
         f.max_us = max_;
     }
     n_ = 0;

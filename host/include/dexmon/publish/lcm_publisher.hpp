@@ -1,9 +1,8 @@
-// LCM edge of dexmond: encodes the core's messages into a ring that its own thread
-// lcm_publish()es on <prefix>JOINT_STATE / DEXTERITY / STATUS / ALARM; receives <prefix>ALARM_ACK.
+// LCM edge of dexmond: lcm_publish()es the core's messages on <prefix>JOINT_STATE / DEXTERITY /
+// STATUS / ALARM, inline or through its own thread; receives <prefix>ALARM_ACK.
 #pragma once
 #include <atomic>
 #include <cstdint>
-#include <mutex>
 #include <string>
 #include <thread>
 
@@ -95,11 +94,9 @@ private:
     int wake_fd_ = -1;                   // eventfd: the caller wakes a sleeping publisher
     std::atomic<bool> sleeping_{false}, stop_{false};
     std::atomic<int64_t> errors_{0};
-    static constexpr int kAcks = 32;
-    std::mutex ack_mu_;
+    static constexpr int kAcks = 32; // the caller's thread only (poll_incoming, pop_ack)
     Ack acks_[kAcks];
-    int ack_head_ = 0;
-    std::atomic<int> ack_count_{0};
+    int ack_head_ = 0, ack_count_ = 0;
     std::thread thread_;
 };
 

@@ -26,14 +26,13 @@ public:
 };
 
 // Latency samples (us) of the current status period: the most recent kCapacity are kept;
-// percentiles by nth_element over a preallocated copy (nearest rank). Thread-safe: the
-// publisher's thread adds, the core takes the period's figures.
+// percentiles by nth_element over a preallocated copy (nearest rank). Thread-safe: both of
+// LcmPublisher's threads add, the core takes the period's figures.
 class LatencyWindow {
 public:
     static constexpr size_t kCapacity = 4096;
     struct Figures {
         double p50_us = 0, p99_us = 0, max_us = 0; // 0 when no sample
-        size_t samples = 0;
     };
     void add(double us) noexcept;
     // The figures of the samples added since the last take, and a new period.
