@@ -46,9 +46,19 @@ run_one() {
     if [ "$rc" = 0 ]; then
       echo "fuzz $t: ok, ${execs:-?} runs (${speed:-?}/s), $seeds seeds, start [$inited] end [$last], corpus dir $before -> $after files"
     else
-      echo "fuzz $t: FAILED (exit $rc) after ${execs:-?} runs; log $log; tail:"
-      grep -v -E '^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse)' "$log" | tail -60 | sed 's/^/    /'
+      echo "fuzz $t: FAILED (exit $rc) after ${execs:-?} runs; log $log"
+      # FUZZ_CHECK's message or the sanitizer's report (its stack), without the shadow-byte
+      # legend; then the tail.
+      sed -n -E '/^fuzz invariant failed|^==[0-9]+== ?ERROR/,/^SUMMARY/p' "$log" | grep -v -E '^Shadow|^  [A-Z][a-z ]+:|^(  |=>)0x' | head -80 | sed 's/^/    /'
+      grep -v -E '^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse)' "$log" | tail -12 | sed 's/^/    /'
       ls -l "$art" | sed 's/^/    /'
+      # The inputs themselves, so a crash seen only on a CI clone can be replayed:
+      #   base64 -d > crash.in; build/fuzz/bin/fuzz_$t crash.in
+      for f in "$art"/*; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 8192 ] || continue
+        echo "    base64 of $(basename "$f"):"
+        base64 -w 100 "$f" | sed 's/^/      /'
+      done
     fi
   } > "$rep"
   return "$rc"
