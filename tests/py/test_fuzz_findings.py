@@ -1,6 +1,8 @@
-"""Regression tests for the fuzzers' URDF findings (fuzz/README.md, findings 1, 2 and 5):
+"""Regression tests for the fuzzers' URDF findings (fuzz/README.md, findings 1, 2, 5 and 6):
 a joint cycle must be refused with exit 2 naming the file, never hang the loader; a huge
-finite number that makes the merged model NaN must be refused naming the link."""
+finite number that makes the merged model NaN must be refused naming the link; bytes that
+are not UTF-8 (which make TinyXML read past its buffer) are refused at the first bad byte,
+which Python's own decoder locates."""
 import os
 import shutil
 import subprocess
@@ -25,3 +27,21 @@ def test_fuzz_findings_urdf_refused_exit_2(tmp_path, finding, words):
     assert proc.returncode == 2
     assert str(tmp_path / "deepsea_arm.urdf") in proc.stderr
     assert words in proc.stderr
+
+
+def test_fuzz_findings_urdf_not_utf8_refused_at_first_bad_byte(tmp_path):
+    src = os.path.join(ROOT, "fuzz", "findings", "urdf_truncated_utf8_overread.urdf")
+    data = open(src, "rb").read()
+    with pytest.raises(UnicodeDecodeError) as bad:
+        data.decode("utf-8")
+    at = bad.value.start
+    assert b"\0" not in data[:at]
+    line = data.count(b"\n", 0, at) + 1
+    col = at - (data.rfind(b"\n", 0, at) + 1) + 1
+    urdf = tmp_path / "deepsea_arm.urdf"
+    shutil.copy(src, urdf)
+    shutil.copy(os.path.join(ROOT, "host", "config", "deepsea_arm.yaml"), tmp_path / "deepsea_arm.yaml")
+    proc = subprocess.run([DEXMON, "eval", "--config", str(tmp_path / "deepsea_arm.yaml")],
+                          capture_output=True, text=True, timeout=20)
+    assert proc.returncode == 2
+    assert f"{urdf}:{line}:{col}: byte 0x{data[at]:02X} (offset {at}) is not UTF-8 text" in proc.stderr

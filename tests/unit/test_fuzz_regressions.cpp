@@ -1,6 +1,8 @@
 // Regression tests for the fuzzers' findings (fuzz/README.md "Findings"), at the API level:
 // every URDF joint cycle the urdf target found must make load_arm_model throw ConfigError
-// naming the file (arm_model.hpp's contract) instead of looping; the valid URDF still loads.
+// naming the file (arm_model.hpp's contract) instead of looping; bytes that are not UTF-8
+// (finding 6: TinyXML reads past its buffer) are refused before urdfdom sees them; the valid
+// URDF still loads, with non-ASCII UTF-8 in it too.
 // Each case runs under alarm(10): a regression shows as SIGALRM, never as a hung suite.
 #include <unistd.h>
 
@@ -10,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "dexmon/config/config.hpp"
 #include "dexmon/model/arm_model.hpp"
@@ -121,6 +124,96 @@ void test_fuzz_regressions_urdf_cycles_refused(void**)
     }
 }
 
+struct TextRow {
+    const char* name;
+    std::string_view insert;  // put just before "</robot>" of the shipped URDF
+    bool append;              // true: after the whole file instead
+    const char* words;        // expected in the message after the file name; "" = must load
+};
+using namespace std::string_view_literals;
+
+// Finding 6 and its relatives: a cut sequence at the very end (the fuzzer's case), a NUL, a
+// stray continuation byte, an overlong '<'; and well-formed non-ASCII, which must still load.
+const TextRow kTexts[] = {
+    {"4-byte lead at the end", "\xF4"sv, true, ": byte 0xF4 "},
+    {"two leads then a space at the end", "\xF4\xF4 "sv, true, ": byte 0xF4 "},
+    {"NUL in a comment", "<!-- a\x00" "b -->"sv, false, ": byte 0x00 "},
+    {"stray continuation in a comment", "<!-- \xBF -->"sv, false, ": byte 0xBF "},
+    {"overlong '<'", "\xC0\xBC/robot>"sv, false, ": byte 0xC0 "},
+    {"micro sign, em dash, U+1F600 in a comment", "<!-- \xC2\xB5m \xE2\x80\x94 \xF0\x9F\x98\x80 -->"sv, false, ""},
+};
+
+void test_fuzz_regressions_urdf_not_utf8_refused(void**)
+{
+    for (const TextRow& row : kTexts) {
+        std::string text = slurp(DEXMON_SOURCE_DIR "/host/config/deepsea_arm.urdf");
+        const std::string insert(row.insert);
+        if (row.append) {
+            text += insert;
+        } else {
+            const size_t at = text.rfind("</robot>");
+            if (at == std::string::npos) fail_msg("%s: no </robot> in the shipped URDF", row.name);
+            text.insert(at, insert);
+        }
+        const std::string path = temp_urdf(text);
+        if (path.empty()) fail_msg("%s: cannot write a temp file", row.name);
+        const std::string err = load_error(path);
+        std::remove(path.c_str());
+        if (!*row.words) {
+            if (!err.empty()) fail_msg("%s: refused: %s", row.name, err.c_str());
+            continue;
+        }
+        if (err.rfind(path + ":", 0) != 0) fail_msg("%s: message does not start with %s: %s", row.name, path.c_str(), err.c_str());
+        if (err.find(row.words) == std::string::npos || err.find("is not UTF-8 text") == std::string::npos)
+            fail_msg("%s: message lacks '%s... is not UTF-8 text': %s", row.name, row.words, err.c_str());
+    }
+}
+
+struct AxisRow {
+    const char* axis;   // joint2's <axis xyz>
+    double x, y, z;     // the unit axis expected; all 0: refused, naming joint2
+};
+
+// Finding 7: a huge finite component overflowed the norm, so the axis normalised to zero and
+// loaded (joint 2 then moved nothing). URDF says the axis is normalised: these are directions.
+const AxisRow kAxes[] = {
+    {"1e308 0 1", 1, 0, 0},
+    {"1e308 1e308 0", M_SQRT1_2, M_SQRT1_2, 0},
+    {"0 -1e300 0", 0, -1, 0},
+    {"0 0 2", 0, 0, 1},
+    {"0 0 0", 0, 0, 0},
+    {"1e-13 0 0", 0, 0, 0},
+};
+
+void test_fuzz_regressions_urdf_huge_axis_normalised(void**)
+{
+    const char* line = "<origin xyz=\"0.1304 0 0\" rpy=\"1.5707963267948966 0 0\"/>\n    <axis xyz=\"0 0 1\"/>";
+    for (const AxisRow& row : kAxes) {
+        const std::string repl = std::string("<origin xyz=\"0.1304 0 0\" rpy=\"1.5707963267948966 0 0\"/>\n    <axis xyz=\"") + row.axis + "\"/>";
+        const std::string text = edited(line, repl.c_str());
+        if (text.empty()) fail_msg("joint2's origin and axis lines are not unique in the shipped URDF");
+        const std::string path = temp_urdf(text);
+        alarm(10);
+        std::string err;
+        dexmon::Vec3 got = dexmon::Vec3::Zero();
+        try {
+            got = dexmon::load_arm_model(path, cfg()).axis[1];
+        } catch (const dexmon::ConfigError& e) {
+            err = e.what();
+        }
+        alarm(0);
+        std::remove(path.c_str());
+        const dexmon::Vec3 want(row.x, row.y, row.z);
+        if (want.isZero()) {
+            if (err.find("joint 'joint2': zero axis") == std::string::npos)
+                fail_msg("axis %s: expected refusal naming joint2, got '%s'", row.axis, err.c_str());
+        } else if (!err.empty() || (got - want).norm() > 1e-15) {
+            fail_msg("axis %s: got (%g %g %g) '%s', expected (%g %g %g)", row.axis, got.x(), got.y(), got.z(),
+                     err.c_str(), want.x(), want.y(), want.z());
+        }
+    }
+}
+
 // The edit helper is not what refuses them: the untouched file, written the same way, still
 // loads, with joint1's lower limit exactly as the URDF text gives it.
 void test_fuzz_regressions_shipped_urdf_loads(void**)
@@ -142,6 +235,8 @@ int main()
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fuzz_regressions_urdf_cycles_refused),
+        cmocka_unit_test(test_fuzz_regressions_urdf_not_utf8_refused),
+        cmocka_unit_test(test_fuzz_regressions_urdf_huge_axis_normalised),
         cmocka_unit_test(test_fuzz_regressions_shipped_urdf_loads),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

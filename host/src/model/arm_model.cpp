@@ -6,11 +6,16 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <vector>
+
+#include "dexmon/util/utf8.hpp"
 
 namespace dexmon {
 namespace {
@@ -143,9 +148,13 @@ class Builder {
           m.joint_R[body] = origin.R;
           m.joint_p_m[body] = origin.p;
           if (body > 0) m.seg_end_m[body - 1] = origin.p;
+          // stableNorm: a huge finite component (1e308) must not overflow the norm to inf and
+          // normalise the axis to zero (fuzz/README.md finding 7).
           const Vec3 ax(j.axis.x, j.axis.y, j.axis.z);
-          if (!(ax.norm() > 1e-12)) fail("joint '" + j.name + "': zero axis");
-          m.axis[body] = ax.normalized();
+          const double ax_norm = ax.stableNorm();
+          if (!(ax_norm > 1e-12)) fail("joint '" + j.name + "': zero axis");
+          if (!std::isfinite(ax_norm)) fail("joint '" + j.name + "': axis is not finite");
+          m.axis[body] = ax.stableNormalized();
           m.joint_names[body] = j.name;
           m.link_names[body] = link.name;
           if (j.type == urdf::Joint::CONTINUOUS || !j.limits) {
@@ -261,15 +270,34 @@ void gauss_legendre_01(int n, double* s, double* w) {
   }
 }
 
+// The file's bytes, refused unless they are UTF-8 text (util/utf8.hpp: what TinyXML needs).
+static std::string read_urdf_text(const std::string& urdf_path) {
+  std::ifstream in(urdf_path, std::ios::binary);
+  if (!in.good()) throw ConfigError(urdf_path + ": cannot open the file");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw ConfigError(urdf_path + ": cannot read the file");
+  const size_t at = util::utf8_invalid_at(xml);
+  if (at != std::string::npos) {
+    const size_t line_start = xml.rfind('\n', at == 0 ? 0 : at - 1);
+    const size_t line = 1 + size_t(std::count(xml.begin(), xml.begin() + long(at), '\n'));
+    const size_t col = at - (line_start == std::string::npos || at == 0 ? 0 : line_start + 1) + 1;
+    char what[96];
+    std::snprintf(what, sizeof what, ":%zu:%zu: byte 0x%02X (offset %zu) is not UTF-8 text", line, col,
+                  unsigned((unsigned char)xml[at]), at);
+    throw ConfigError(urdf_path + what + "; a URDF must be UTF-8 without NUL bytes");
+  }
+  return xml;
+}
+
 ArmModel load_arm_model(const std::string& urdf_path, const Config& cfg) {
-  if (!std::ifstream(urdf_path).good()) throw ConfigError(urdf_path + ": cannot open the file");
+  const std::string xml = read_urdf_text(urdf_path);
   urdf::ModelInterfaceSharedPtr urdf;
   std::string urdf_error;
   {
     std::lock_guard<std::mutex> lock(g_console_mutex);
     CaptureErrors capture;
     console_bridge::useOutputHandler(&capture);
-    urdf = urdf::parseURDFFile(urdf_path);
+    urdf = urdf::parseURDF(xml);
     console_bridge::restorePreviousOutputHandler();
     urdf_error = capture.first;
   }

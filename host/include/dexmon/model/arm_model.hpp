@@ -59,9 +59,11 @@ struct ArmModel {
 };
 
 // Load a URDF via urdfdom and merge cfg.links / cfg.payload / cfg.hydrodynamics.quadrature_points.
-// Throws ConfigError naming the file and what is wrong: unreadable or invalid XML, not exactly
-// 6 revolute (or continuous) joints between the root and cfg.tool_link, a prismatic / floating /
-// planar joint, a branch that moves, missing tool link, zero-length segment, ...
+// Throws ConfigError naming the file and what is wrong: unreadable; not UTF-8 text (file:line:col
+// of the first bad byte: TinyXML would read past its buffer, fuzz/README.md finding 6); invalid
+// XML; not exactly 6 revolute (or continuous) joints between the root and cfg.tool_link; a
+// prismatic / floating / planar joint, a branch that moves, missing tool link, zero-length
+// segment, ...
 ArmModel load_arm_model(const std::string& urdf_path, const Config& cfg);
 
 // Gauss-Legendre nodes and weights on [0, 1] (n = 1..kMaxQuadPoints), by Newton iteration.
