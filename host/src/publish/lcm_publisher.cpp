@@ -11,7 +11,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <stdexcept>
+#include <type_traits>
 
 #include "dexmon/util/signals.hpp"
 
@@ -155,7 +157,7 @@ void* LcmPublisher::reserve(size_t size)
 
 void LcmPublisher::flush()
 {
-    if (ring_.empty() || (backlog_ && ring_.used() < (size_t(64) << 10))) return;
+    if (ring_.empty() || (backlog_ && ring_.used() < (size_t(256) << 10))) return;
     wake();
 }
 
@@ -170,25 +172,78 @@ void LcmPublisher::wake()
     }
 }
 
-// Inline when caught up and nothing is queued; else a record: trigger_rx_us (int64), then
-// the encoded message.
+namespace {
+// The variable-length members of the two per-set messages (lcm-gen C structs point at their
+// arrays): f(pointer, element count) for each, in the struct's order.
+template <class F> void each_array(dexmon_joint_state_t& m, F f)
+{
+    const int n = m.num_joints;
+    f(m.q_rad, n), f(m.qd_rad_s, n), f(m.qdd_rad_s2, n), f(m.motor_current_a, n);
+    f(m.motor_speed_rad_s, n), f(m.winding_temp_c, n), f(m.flags, n), f(m.valid, n);
+}
+template <class F> void each_array(dexmon_dexterity_t& m, F f)
+{
+    const int n = m.num_joints;
+    f(m.oil, int(std::strlen(m.oil)) + 1);
+    f(m.tau_v_nm, n), f(m.tau_vref_nm, n), f(m.qd_lim_rad_s, n), f(m.tau_mod_nm, n);
+}
+constexpr size_t pad8(size_t n) { return (n + 7) & ~size_t(7); }
+
+// A record: trigger_rx_us (int64), then the encoded message (STATUS, ALARM: rare) or, for the
+// per-set messages, a flat copy: the struct with its arrays after it and pointing at them
+// (records do not move until released), which the publisher's thread encodes: encoding took
+// ~7 % of a fast replay's main thread.
+template <class M> size_t flat_size(const M& m)
+{
+    size_t n = pad8(sizeof(M));
+    each_array(const_cast<M&>(m), [&](auto* p, int count) { n += pad8(sizeof *p * size_t(count)); });
+    return n;
+}
+template <class M> void flatten(const M& m, uint8_t* at)
+{
+    M& copy = *new (at) M(m);
+    uint8_t* data = at + pad8(sizeof(M));
+    each_array(copy, [&](auto*& p, int count) {
+        const size_t bytes = sizeof *p * size_t(count);
+        std::memcpy(data, p, bytes);
+        p = reinterpret_cast<std::remove_reference_t<decltype(p)>>(data);
+        data += pad8(bytes);
+    });
+}
+constexpr uint32_t kFlat = 0x100;  // record tag bit: a flat copy to encode
+} // namespace
+
+// Inline when caught up and nothing is queued; else a record.
 template <class M, class Enc>
 void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
 {
     const bool now = !backlog_ && ring_.empty();
-    auto* rec = now ? nullptr : static_cast<uint8_t*>(reserve(sizeof(int64_t) + kMaxMessage));
-    uint8_t* at = now ? buf_ : rec + sizeof(int64_t);
-    const int n = encode(at, 0, int(kMaxMessage), &m);
-    if (n < 0) {
-        if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
-        return;
-    }
     if (now) {
-        publish(tag, at, size_t(n), trigger_rx_us);
+        const int n = encode(buf_, 0, int(kMaxMessage), &m);
+        if (n < 0) {
+            if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
+            return;
+        }
+        publish(tag, buf_, size_t(n), trigger_rx_us);
         return;
     }
+    constexpr bool flat = std::is_same_v<M, dexmon_joint_state_t> || std::is_same_v<M, dexmon_dexterity_t>;
+    size_t size = sizeof(int64_t);
+    if constexpr (flat) size += flat_size(m);
+    else size += kMaxMessage;
+    auto* rec = static_cast<uint8_t*>(reserve(size));
     std::memcpy(rec, &trigger_rx_us, sizeof trigger_rx_us);
-    ring_.commit(tag, sizeof(int64_t) + size_t(n));
+    if constexpr (flat) {
+        flatten(m, rec + sizeof(int64_t));
+        ring_.commit(tag | kFlat, size);
+    } else {
+        const int n = encode(rec + sizeof(int64_t), 0, int(kMaxMessage), &m);
+        if (n < 0) {
+            if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
+            return;  // reserved, never committed: the next reserve reuses it
+        }
+        ring_.commit(tag, sizeof(int64_t) + size_t(n));
+    }
 }
 
 void LcmPublisher::joint_state(const dexmon_joint_state_t& m, int64_t trigger_rx_us)
@@ -234,7 +289,21 @@ bool LcmPublisher::drain()
         const auto* p = static_cast<const uint8_t*>(data);
         int64_t trigger_rx_us;
         std::memcpy(&trigger_rx_us, p, sizeof trigger_rx_us);
-        publish(Tag(tag), p + sizeof trigger_rx_us, size - sizeof trigger_rx_us, trigger_rx_us);
+        p += sizeof trigger_rx_us;
+        size -= sizeof trigger_rx_us;
+        if (tag & kFlat) {
+            tag &= ~kFlat;
+            const int n = tag == JOINT_STATE
+                              ? dexmon_joint_state_t_encode(enc_, 0, int(kMaxMessage), reinterpret_cast<const dexmon_joint_state_t*>(p))
+                              : dexmon_dexterity_t_encode(enc_, 0, int(kMaxMessage), reinterpret_cast<const dexmon_dexterity_t*>(p));
+            if (n >= 0) {
+                publish(Tag(tag), enc_, size_t(n), trigger_rx_us);
+            } else if (errors_++ < 10) {
+                std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
+            }
+        } else {
+            publish(Tag(tag), p, size, trigger_rx_us);
+        }
         ring_.release();
     }
     return any;

@@ -24,8 +24,8 @@ struct Ack {
 // Two ways out, in one order. While the caller keeps up with its input (set_backlog(false))
 // and nothing is queued, a message is encoded and lcm_publish()ed at once on the caller's
 // thread: the lowest latency, no hand-off. While the caller works off a backlog (a full read
-// batch: a fast replay, a live bus it fell behind on), messages are encoded into a ring (8 MiB,
-// allocated once) that the publisher's thread publishes in order, so reading never waits on
+// batch: a fast replay, a live bus it fell behind on), messages are copied into a ring (8 MiB,
+// allocated once) that the publisher's thread encodes and publishes in order, so reading never waits on
 // LCM; only a full ring makes the caller wait (ring_full_waits()). A message goes inline only
 // when the ring is empty, so the order is kept (LCM functions are thread-safe: lcm.h; the
 // caller handles incoming acks, poll_incoming()). The publisher's thread runs at the caller's
@@ -48,8 +48,9 @@ public:
     // waits), false when it has caught up.
     void set_backlog(bool backlog) { backlog_ = backlog; }
     // At the end of the caller's turn: wakes the publisher's thread if messages are queued
-    // and it sleeps; while working off a backlog only once 64 KiB (~130 messages) are queued
-    // (a wake-up costs ~5 us; one per turn took 5 % of a fast replay's time).
+    // and it sleeps; while working off a backlog only once 256 KiB (~500 messages) are queued
+    // (a wake-up, an eventfd write, costs ~9 us of the caller's time here; one per turn took
+    // 5 % of a fast replay's time, one per 64 KiB 2.6 % of its main thread).
     void flush();
     // Handle pending incoming messages (acks) without blocking, on the caller's thread, every
     // turn of its loop; returns how many acks wait. (On the LCM thread, waiting for LCM's
@@ -87,6 +88,7 @@ private:
     int64_t full_waits_ = 0;
     bool backlog_ = false;
     uint8_t buf_[kMaxMessage]; // the caller's inline encoding
+    uint8_t enc_[kMaxMessage]; // the publisher's thread's encoding of flat records
     lcm_t* lcm_ = nullptr;
     void* ack_sub_ = nullptr;
     LatencyWindow* latency_;
