@@ -4,6 +4,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <condition_variable>
@@ -332,7 +333,13 @@ public:
         while (n < max && have_next_) {
             if (!opt_.fast && due_mono_us(next_.rx_us) > mono_us()) break;
             out[n++] = next_;
-            last_us_ = next_.rx_us;
+            if (opt_.fast) { // the rest of the reader's batch at once
+                const size_t k = std::min(max - n, size_t(batch_n_ - at_));
+                std::memcpy(out + n, batch_ + at_, k * sizeof(Frame));
+                n += k;
+                at_ += uint32_t(k);
+            }
+            last_us_ = out[n - 1].rx_us;
             read_next();
         }
         stats_.frames_read += int64_t(n);
