@@ -18,6 +18,8 @@ $(OUT)/tests/%: $(OUT)/obj/tests/unit/%.cpp.o $$(TEST_LIBS_$$*)
 # dexmond's ALARM_ACK wire check (fuzz findings 3, 4).
 TEST_LIBS_test_lcm_ack_guard   := $(DAEMON_LIB) $(LCM_C_LIB)
 TEST_LDLIBS_test_lcm_ack_guard := -llcm
+# The udpm channel filter, run by the kernel on a loopback socket.
+TEST_LIBS_test_udpm_filter := $(DAEMON_LIB)
 # LcmPublisher's inline and ring paths, read back from LCM's log-file provider.
 TEST_LIBS_test_lcm_publisher   := $(DAEMON_LIB) $(LCM_C_LIB)
 TEST_LDLIBS_test_lcm_publisher := -llcm

@@ -4,6 +4,7 @@
 
 #include <lcm/lcm.h>
 #include <poll.h>
+#include <pthread.h>
 #include <sys/eventfd.h>
 #include <time.h>
 #include <unistd.h>
@@ -15,6 +16,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "dexmon/publish/udpm_filter.hpp"
 #include "dexmon/util/signals.hpp"
 
 #include "dexmon_alarm_ack_t.h"
@@ -30,7 +32,7 @@ int64_t realtime_us()
 } // namespace
 
 LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, LatencyWindow* latency)
-    : latency_(latency)
+    : latency_(latency), url_(url)
 {
     lcm_ = lcm_create(url.empty() ? nullptr : url.c_str());
     if (!lcm_) throw std::runtime_error("--lcm-url '" + url + "': LCM could not start on it");
@@ -43,7 +45,6 @@ LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, La
     // thread start with the signals blocked (and the caller's priority: it carries the acks)
     util::SignalsBlocked quiet;
     apply_prefix(prefix);
-    lcm_get_fileno(lcm_);
     thread_ = std::thread([this] { run(); });
 }
 
@@ -78,6 +79,11 @@ void LcmPublisher::apply_prefix(const std::string& p)
     ch_ack_ = p + "ALARM_ACK";
     if (ack_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(ack_sub_));
     ack_sub_ = lcm_subscribe(lcm_, ch_ack_.c_str(), &LcmPublisher::on_ack_raw, this);
+    // udpm: the kernel hands the receive socket ALARM_ACK only (udpm_filter.hpp), not every
+    // message on the group, dexmond's own included; lcm_get_fileno creates the socket
+    lcm_get_fileno(lcm_);
+    if (udpm_port(url_) >= 0 && filter_udpm_channel(url_, ch_ack_) == 0)
+        std::fprintf(stderr, "dexmond: note: LCM's udpm receive socket not found: it reads every message on the group\n");
 }
 
 // Checks an encoded alarm_ack_t before lcm-gen's decoder sees it: that decoder mallocs a
@@ -311,6 +317,7 @@ bool LcmPublisher::drain()
 
 void LcmPublisher::run()
 {
+    pthread_setname_np(pthread_self(), "dxm-lcm-pub"); // for top -H, /proc/PID/task/*/comm
     pollfd fd = {wake_fd_, POLLIN, 0};
     for (;;) {
         if (drain()) continue;

@@ -92,6 +92,7 @@ private:
     lcm_t* lcm_ = nullptr;
     void* ack_sub_ = nullptr;
     LatencyWindow* latency_;
+    std::string url_;
     std::string ch_[kChannels], ch_ack_; // changed by the caller only with the ring empty
     int wake_fd_ = -1;                   // eventfd: the caller wakes a sleeping publisher
     std::atomic<bool> sleeping_{false}, stop_{false};
