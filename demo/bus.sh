@@ -90,6 +90,14 @@ for i in $(seq 80); do
   (((b - a) * 200 <= 35 * hz)) && break  # < 35 % of a CPU: idle
   ((i % 10)) || say "dexmond still working off its backlog ($(((b - a) * 200 / hz)) % of a CPU)"
 done
+# CPU seconds per dexmond thread (main; dxm-lcm-pub publishes while it is behind; liblcm's
+# receive thread reads every datagram of the group for the ALARM_ACK subscription).
+threads=""
+for t in /proc/$daemon/task/*; do
+  name=$(cat "$t/comm" 2> /dev/null) || continue
+  [ "${t##*/}" = "$daemon" ] && name=main || { [ "$name" = dexmond ] && name=liblcm; }
+  threads+="$(awk -v n="$name" -v hz="$hz" '{ printf " %s %.1f s", n, ($14 + $15) / hz }' "$t/stat")"
+done
 drc=0
 stop "$daemon" TERM || drc=$?
 stop "$agent" TERM || true
@@ -100,5 +108,6 @@ stop "$logger" INT || true
 pids=()
 echo
 say "canplayer exit $rc, replay $(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }') s; $(tail -n 1 "$work/dexmond.err")"
+say "dexmond CPU time per thread:$threads"
 ((rc == 0 && drc == 0)) && echo 0 > "$work/rc" || echo 1 > "$work/rc"
 ((rc == 0 && drc == 0))

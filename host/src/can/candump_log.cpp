@@ -2,6 +2,7 @@
 // read and parsed ahead on a reader thread).
 #include "dexmon/can/candump_log.hpp"
 
+#include <pthread.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -183,6 +184,7 @@ public:
 private:
     void run()
     {
+        pthread_setname_np(pthread_self(), "dxm-log-reader"); // for top -H, /proc/PID/task/*/comm
         bool end = false;
         while (!end) {
             void* at;
