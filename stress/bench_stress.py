@@ -117,8 +117,7 @@ def main():
     # --- replay throughput ------------------------------------------------------------------
     log = os.path.join(a.bench_dir, "excerpt.log")
     frames, syncs = excerpt(a.recording, log, a.excerpt_s)
-    tmp = "/dev/shm" if os.path.isdir("/dev/shm") else a.bench_dir
-    out_log = os.path.join(tmp, f"dexmon_bench_{os.getpid()}.lcmlog")
+    out_log = sl.tmpfs_path("dexmon_bench", a.bench_dir)
     medians = {}
     # the checked LCM URL (udpm: the live daemon's), then LCM's log-file provider on tmpfs (the
     # offline evaluation of a recording: no network stack)
@@ -127,10 +126,9 @@ def main():
         for _ in range(a.repeat):
             wall, cpu, _, err = sl.timed([a.dexmond, "--replay", log, "--fast", "--exit-at-end", "--config", a.config,
                                        "--lcm-url", url])
-            m = re.search(r"stopped at the end of the replay: (\d+) frames, (\d+) sample sets \((\d+) partial\), "
-                          r"(\d+) evaluations", err)
-            if not m or int(m.group(1)) != frames or int(m.group(4)) != syncs:
-                problems.append(f"dexmond replay: {m.group(0) if m else err[-200:]} (want {frames} frames, {syncs} sets)")
+            got = sl.exit_counts(err) if "stopped at the end of the replay" in err else None
+            if not got or got[0] != frames or got[3] != syncs:
+                problems.append(f"dexmond replay: {got or err[-200:]} (want {frames} frames, {syncs} sets)")
             runs.append((cpu, wall))
             if os.path.exists(out_log):
                 os.unlink(out_log)

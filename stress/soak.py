@@ -18,7 +18,6 @@ not enforced: it depends on the machine). usage: see --help."""
 import argparse
 import json
 import os
-import re
 import subprocess
 import sys
 
@@ -227,8 +226,7 @@ def offline_replays(args, fin, sim_s, check, runs=3):
     log-file provider (the offline evaluation of a dive; written to tmpfs when there is one, so
     the disk is not timed) and memq (nothing written). Median of `runs` wall times; each run
     must end with the probe run's counts."""
-    tmp = "/dev/shm" if os.path.isdir("/dev/shm") else args.out_dir
-    out_log = os.path.join(tmp, f"dexmon_soak_{os.getpid()}.lcmlog")
+    out_log = sl.tmpfs_path("dexmon_soak", args.out_dir)
     rows = []
     for label, url in (("LCM log file (file://, tmpfs)", f"file://{out_log}?mode=w"), ("memq (no output)", "memq://")):
         walls, cpus, size, bad = [], [], None, []
@@ -238,18 +236,16 @@ def offline_replays(args, fin, sim_s, check, runs=3):
                                               "--config", args.config, "--lcm-url", url])
             except RuntimeError as e:
                 wall, cpu, err = float("nan"), float("nan"), str(e)
-            m = re.search(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations", err)
-            same = m and tuple(map(int, m.groups())) == (
-                fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"])
-            if not same:
-                bad.append(m.group(0) if m else err[-200:])
+            got = sl.exit_counts(err)
+            if got != (fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"]):
+                bad.append(f"{got} (frames, sets, partial, evaluations)" if got else err[-200:])
             walls.append(wall)
             cpus.append(cpu)
             if url.startswith("file://"):
                 size = os.path.getsize(out_log)
                 os.unlink(out_log)
         check(f"offline replay to {label}, {runs} runs: exit 0, the probe run's frames, sets and evaluations",
-              not bad, "; ".join(bad) or m.group(0))
+              not bad, "; ".join(bad) or f"{got[0]} frames, {got[1]} sample sets ({got[2]} partial), {got[3]} evaluations")
         wall, cpu = sorted(walls)[len(walls) // 2], sorted(cpus)[len(cpus) // 2]
         rows.append(dict(output=label, wall_s=round(wall, 3), cpu_s=round(cpu, 3), walls=[round(w, 2) for w in walls],
                          x_real_time_wall=round(sim_s / wall, 1), bytes=size))

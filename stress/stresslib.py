@@ -202,6 +202,22 @@ def timed(cmd, env=None, stdin=None):
     return wall, (r1.children_user - r0.children_user) + (r1.children_system - r0.children_system), p.stdout, p.stderr
 
 
+EXIT_COUNTS = re.compile(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations")
+
+
+def exit_counts(stderr):
+    """(frames, sample sets, partial, evaluations) from dexmond's exit line, or None."""
+    m = EXIT_COUNTS.search(stderr)
+    return tuple(map(int, m.groups())) if m else None
+
+
+def tmpfs_path(name, fallback_dir):
+    """A per-process path on tmpfs (/dev/shm) if there is one, else in fallback_dir: an LCM log
+    written there times dexmond, not the disk."""
+    tmp = "/dev/shm" if os.path.isdir("/dev/shm") else fallback_dir
+    return os.path.join(tmp, f"{name}_{os.getpid()}.lcmlog")
+
+
 def loadavg():
     with open("/proc/loadavg") as f:
         return float(f.read().split()[0])

@@ -43,8 +43,7 @@ def test_stress_probe_status_matches_expected(faults_probe):
     exp = sl.read_expected(os.path.join(DATA, "faults.expected"))
     fin = pr["status"][-1]
     assert fin["frames_total"] == exp["frames"] == 221167
-    m = re.search(r"(\d+) frames, (\d+) sample sets \((\d+) partial\), (\d+) evaluations", err)
-    assert (fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"]) == tuple(map(int, m.groups()))
+    assert (fin["frames_total"], fin["sample_sets"], fin["partial"], fin["evaluations"]) == sl.exit_counts(err)
     # 60 s of data (last frame at 59.99 s): a STATUS at 1..59 s and the final one
     assert len(pr["status"]) == 60 and pr["status"][0]["utime"] == 1765000001000059
     assert fin["wrong_crc"] == 5 + 3 + 2 and fin["repeated"] == 3 + 2 + 1
