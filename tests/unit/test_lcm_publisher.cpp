@@ -78,12 +78,19 @@ const Run kRuns[] = {
     {"backlog, short", 300, true},
 };
 
+// Message pair i as published.
+struct Expected {
+    Arrays a;
+    dexmon_joint_state_t js;
+    dexmon_dexterity_t dx;
+    explicit Expected(long i) { make(i, a, js, dx); }
+};
+
 void check_js(long i, const dexmon_joint_state_t& m)
 {
-    Arrays a;
-    dexmon_joint_state_t want;
-    dexmon_dexterity_t unused;
-    make(i, a, want, unused);
+    const Expected e(i);
+    const Arrays& a = e.a;
+    const dexmon_joint_state_t& want = e.js;
     assert_int_equal(m.utime, want.utime);
     assert_int_equal(m.sync_counter, want.sync_counter);
     assert_int_equal(m.partial, want.partial);
@@ -98,10 +105,9 @@ void check_js(long i, const dexmon_joint_state_t& m)
 
 void check_dx(long i, const dexmon_dexterity_t& m)
 {
-    Arrays a;
-    dexmon_joint_state_t unused;
-    dexmon_dexterity_t want;
-    make(i, a, unused, want);
+    const Expected e(i);
+    const Arrays& a = e.a;
+    const dexmon_dexterity_t& want = e.dx;
     assert_int_equal(m.utime, want.utime);
     assert_int_equal(m.valid, want.valid);
     assert_string_equal(m.oil, a.oil);
