@@ -27,7 +27,6 @@ dxm_log "$excerpt" "$log"
 nframes=$(grep -c '^(' "$log")
 
 tx_packets() { cat "/sys/class/net/$iface/statistics/tx_packets"; }
-receivers() { awk -v d="$iface" '$1 == d' /proc/net/can/rcvlist_all | wc -l; }
 
 if ! dxm_start faults "$cfg" "$url" --iface "$iface"; then
   tap_not_ok "faults: dexmond and lcm-logger start" "$(tail -n 3 "$T/faults.err" "$T/faults.logger")"
@@ -42,10 +41,12 @@ alive=0
 kill -0 "$DAEMON_PID" 2> /dev/null && alive=1
 tap_is "faults: dexmond is still running after every fault" "$alive" 1
 # The bus is quiet now; dexmond keeps running: candump must see nothing for 3 s.
-before=$(receivers)
+before=$(can_receivers "$iface")
 bg_start candump -L -T 3000 "$iface" > "$T/quiet.dump" 2> "$T/candump.err"
 dump_pid=$BG_PID
-wait_for 30 test "$(receivers)" -gt "$before" || tap_not_ok "candump bound on $iface"
+# (polled: "wait_for 30 test $(receivers) -gt ..." counted once, before candump had bound, and
+# waited 30 s in vain when the VM was slow)
+wait_can_receivers 30 "$iface" $((before + 1)) || tap_not_ok "candump bound on $iface"
 wait_for_exit 30 "$dump_pid" || true
 tap_is "faults: candump sees no frame from dexmond (3 s, replay stopped)" "$(wc -l < "$T/quiet.dump")" 0
 tap_is "faults: vcan0 TX packets unchanged meanwhile" "$(tx_packets)" "$tx1"

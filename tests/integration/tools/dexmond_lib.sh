@@ -78,7 +78,9 @@ wait_idle() {
   return 1
 }
 
-# udp_errors: "RcvbufErrors InErrors" of the kernel's UDP counters (/proc/net/snmp).
+# udp_errors: "RcvbufErrors InErrors" of the kernel's UDP counters (/proc/net/snmp). A full
+# socket buffer shows in both; InErrors also counts every datagram dexmond's socket filter
+# drops (all but ALARM_ACK: host/src/publish/udpm_filter.hpp), so only RcvbufErrors means loss.
 udp_errors() {
   awk '/^Udp:/ && !h { for (i = 2; i <= NF; i++) col[$i] = i; h = 1; next }
        /^Udp:/ { print $col["RcvbufErrors"], $col["InErrors"] }' /proc/net/snmp
