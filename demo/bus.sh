@@ -91,7 +91,7 @@ for i in $(seq 80); do
   ((i % 10)) || say "dexmond still working off its backlog ($(((b - a) * 200 / hz)) % of a CPU)"
 done
 # CPU seconds per dexmond thread (main; dxm-lcm-pub publishes while it is behind; liblcm's
-# receive thread reads every datagram of the group for the ALARM_ACK subscription).
+# receive thread, whose socket takes ALARM_ACK only: host/src/publish/udpm_filter.hpp).
 threads=""
 for t in /proc/$daemon/task/*; do
   name=$(cat "$t/comm" 2> /dev/null) || continue

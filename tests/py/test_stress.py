@@ -162,9 +162,9 @@ def test_stress_sets_from_capture_matches_dexmond(tmp_path, seed, drop_js, sync_
                         "--config", os.path.join(ROOT, "host", "config", "deepsea_arm.yaml")],
                        capture_output=True, text=True, timeout=300)
     assert d.returncode == 0, d.stderr[-500:]
-    m = re.search(r"(\d+) sample sets \((\d+) partial\)", d.stderr)
-    assert m, d.stderr[-500:]
-    assert (int(model["sets"]), int(model["partial"])) == (int(m.group(1)), int(m.group(2)))
+    got = sl.exit_counts(d.stderr)
+    assert got, d.stderr[-500:]
+    assert (int(model["sets"]), int(model["partial"])) == got[1:3]
     if drop_js == 0 and sync_gap == 0:
         assert (int(model["sets"]), int(model["partial"])) == (62999, 0)
     if sync_gap:

@@ -139,7 +139,7 @@ void test_udpm_filter_kernel_passes_one_channel(void**)
         if (b.passes(lc02(ch + "A" + '\0', "p"))) fail_msg("filter on '%s' passed '%sA'", ch.c_str(), ch.c_str());
     }
     // another provider: nothing attached
-    assert_int_equal(filter_udpm_channel("memq://", "T_ALARM_ACK"), 0);
+    assert_int_equal(filter_udpm_channel("memq://", "T_ALARM_ACK"), -1);
 }
 
 } // namespace

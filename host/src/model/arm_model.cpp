@@ -278,9 +278,9 @@ static std::string read_urdf_text(const std::string& urdf_path) {
   if (in.bad()) throw ConfigError(urdf_path + ": cannot read the file");
   const size_t at = util::utf8_invalid_at(xml);
   if (at != std::string::npos) {
-    const size_t line_start = xml.rfind('\n', at == 0 ? 0 : at - 1);
+    const size_t nl = xml.rfind('\n', at);  // the last newline before the byte (which is none)
     const size_t line = 1 + size_t(std::count(xml.begin(), xml.begin() + long(at), '\n'));
-    const size_t col = at - (line_start == std::string::npos || at == 0 ? 0 : line_start + 1) + 1;
+    const size_t col = at - (nl == std::string::npos ? 0 : nl + 1) + 1;
     char what[96];
     std::snprintf(what, sizeof what, ":%zu:%zu: byte 0x%02X (offset %zu) is not UTF-8 text", line, col,
                   unsigned((unsigned char)xml[at]), at);

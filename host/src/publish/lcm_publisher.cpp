@@ -82,7 +82,7 @@ void LcmPublisher::apply_prefix(const std::string& p)
     // udpm: the kernel hands the receive socket ALARM_ACK only (udpm_filter.hpp), not every
     // message on the group, dexmond's own included; lcm_get_fileno creates the socket
     lcm_get_fileno(lcm_);
-    if (udpm_port(url_) >= 0 && filter_udpm_channel(url_, ch_ack_) == 0)
+    if (filter_udpm_channel(url_, ch_ack_) == 0)
         std::fprintf(stderr, "dexmond: note: LCM's udpm receive socket not found: it reads every message on the group\n");
 }
 
@@ -226,10 +226,7 @@ void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
     const bool now = !backlog_ && ring_.empty();
     if (now) {
         const int n = encode(buf_, 0, int(kMaxMessage), &m);
-        if (n < 0) {
-            if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
-            return;
-        }
+        if (n < 0) return too_large();
         publish(tag, buf_, size_t(n), trigger_rx_us);
         return;
     }
@@ -244,10 +241,7 @@ void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
         ring_.commit(tag | kFlat, size);
     } else {
         const int n = encode(rec + sizeof(int64_t), 0, int(kMaxMessage), &m);
-        if (n < 0) {
-            if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
-            return;  // reserved, never committed: the next reserve reuses it
-        }
+        if (n < 0) return too_large();  // reserved, never committed: the next reserve reuses it
         ring_.commit(tag, sizeof(int64_t) + size_t(n));
     }
 }
@@ -262,6 +256,12 @@ void LcmPublisher::dexterity(const dexmon_dexterity_t& m, int64_t trigger_rx_us)
 }
 void LcmPublisher::status(const dexmon_monitor_status_t& m) { queue(STATUS, m, dexmon_monitor_status_t_encode, 0); }
 void LcmPublisher::alarm(const dexmon_alarm_t& m) { queue(ALARM, m, dexmon_alarm_t_encode, 0); }
+
+// Either thread: an encoder refused the message (longer than kMaxMessage); it is dropped.
+void LcmPublisher::too_large()
+{
+    if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
+}
 
 // Either thread: the caller inline, the publisher's thread from the ring.
 void LcmPublisher::publish(Tag tag, const uint8_t* data, size_t size, int64_t trigger_rx_us)
@@ -302,11 +302,8 @@ bool LcmPublisher::drain()
             const int n = tag == JOINT_STATE
                               ? dexmon_joint_state_t_encode(enc_, 0, int(kMaxMessage), reinterpret_cast<const dexmon_joint_state_t*>(p))
                               : dexmon_dexterity_t_encode(enc_, 0, int(kMaxMessage), reinterpret_cast<const dexmon_dexterity_t*>(p));
-            if (n >= 0) {
-                publish(Tag(tag), enc_, size_t(n), trigger_rx_us);
-            } else if (errors_++ < 10) {
-                std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
-            }
+            if (n >= 0) publish(Tag(tag), enc_, size_t(n), trigger_rx_us);
+            else too_large();
         } else {
             publish(Tag(tag), p, size, trigger_rx_us);
         }

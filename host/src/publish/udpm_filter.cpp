@@ -87,7 +87,7 @@ int udpm_port(const std::string& url)
 int filter_udpm_channel(const std::string& url, const std::string& channel)
 {
     const int port = udpm_port(url);
-    if (port < 0) return 0;
+    if (port < 0) return -1;
     std::vector<sock_filter> prog = lcm_channel_filter(channel);
     const sock_fprog fprog = {uint16_t(prog.size()), prog.data()};
     int n = 0;

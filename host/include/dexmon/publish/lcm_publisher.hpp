@@ -76,6 +76,7 @@ private:
     void* reserve(size_t size);
     void wake();
     void publish(Tag tag, const uint8_t* data, size_t size, int64_t trigger_rx_us); // either thread
+    void too_large();                                                                // either thread
     // publisher's thread
     void run();
     bool drain();

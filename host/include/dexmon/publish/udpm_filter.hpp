@@ -29,8 +29,8 @@ std::vector<int> udp_sockets_bound_to(int port);
 int udpm_port(const std::string& url);
 
 // Attaches the filter to every socket of udp_sockets_bound_to(udpm_port(url)), replacing one
-// attached before; returns how many. 0 (and nothing changes) for other providers or if the
-// socket is not found.
+// attached before; returns how many: 0 if the socket is not found, -1 (nothing attached) for
+// another provider.
 int filter_udpm_channel(const std::string& url, const std::string& channel);
 
 } // namespace dexmon::publish
