@@ -11,43 +11,82 @@
 namespace dexmon {
 namespace {
 
-// Eigenvalues (ascending) and orthonormal eigenvectors (columns) of a symmetric 3x3, by cyclic
-// Jacobi rotations until every off-diagonal element is below eps max|A|: as accurate as Eigen's
-// iterative SelfAdjointEigenSolver (eigenvalues to ~eps |A|, which the often rank-deficient
-// ellipsoid needs: the closed form computeDirect loses half the digits of a double eigenvalue,
-// e.g. a zero axis came out as 1.6e-3 m/s^2 next to 32 m/s^2) in well under half its instructions.
-void sym3_eigen(Mat3 A, Vec3& lambda, Mat3& V) {
-  V.setIdentity();
-  const double tol = std::numeric_limits<double>::epsilon() * A.cwiseAbs().maxCoeff();
-  constexpr int kPairs[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};   // p, q, the third index r
-  for (int sweep = 0; sweep < 32; ++sweep) {
-    if (std::fabs(A(0, 1)) <= tol && std::fabs(A(0, 2)) <= tol && std::fabs(A(1, 2)) <= tol) break;
-    for (const auto& pq : kPairs) {
-      const int p = pq[0], q = pq[1], r = pq[2];
-      const double apq = A(p, q);
-      if (std::fabs(apq) <= tol) continue;
-      // Rotation (c, s) with t = s / c the smaller root of t^2 + 2 theta t - 1 = 0.
-      const double theta = (A(q, q) - A(p, p)) / (2 * apq);
-      const double t = (theta >= 0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
-      const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
-      A(p, p) -= t * apq;
-      A(q, q) += t * apq;
-      A(p, q) = A(q, p) = 0;
-      const double arp = A(r, p), arq = A(r, q);
-      A(r, p) = A(p, r) = c * arp - sn * arq;
-      A(r, q) = A(q, r) = sn * arp + c * arq;
-      const Vec3 vp = V.col(p);
-      V.col(p) = c * vp - sn * V.col(q);
-      V.col(q) = sn * vp + c * V.col(q);
-    }
+// One cyclic-Jacobi rotation in the plane (p, q) of a symmetric 3x3 (r the third index): zeroes
+// A(p, q) and returns (c, s) for the eigenvectors, or false when |A(p, q)| <= tol already.
+// t = tan phi = sgn(d) 2 a_pq / (|d| + h) with d = a_qq - a_pp, h = sqrt(d^2 + 4 a_pq^2); then
+// c = 1 / sqrt(1 + t^2) = w k, s = t c, t a_pq = sgn(d) 4 a_pq^2 h k^2, with w = |d| + h and
+// k = 1 / sqrt(2 h w) (1 + t^2 = 2 h / w): two square roots and one division where the textbook
+// form has two and three. Near convergence (|a_pq| < 1e-5 |d|): t = u (1 - u^2), u = a_pq / d,
+// exact to 2 u^4 relative, and c = 1 - t^2 / 2 (to t^4 / 8): one division.
+inline bool jacobi_rotate(Mat3& A, int p, int q, int r, double tol, double& c, double& sn) {
+  const double apq = A(p, q);
+  if (std::fabs(apq) <= tol) return false;
+  const double d = A(q, q) - A(p, p);
+  double tapq;
+  if (std::fabs(apq) < 1e-5 * std::fabs(d)) {
+    const double u = apq / d, t = u * (1 - u * u);
+    c = 1 - 0.5 * t * t;
+    sn = t * c;
+    tapq = t * apq;
+  } else {
+    const double h = std::sqrt(d * d + 4 * apq * apq), w = std::fabs(d) + h;
+    const double k = 1 / std::sqrt(2 * h * w), sg = d >= 0 ? 2.0 : -2.0;
+    c = w * k;
+    sn = sg * apq * k;
+    tapq = sg * 2 * apq * apq * h * k * k;
   }
-  lambda = A.diagonal();
-  for (int i = 0; i < 2; ++i)   // selection sort, ascending
+  A(p, p) -= tapq;
+  A(q, q) += tapq;
+  A(p, q) = A(q, p) = 0;
+  const double arp = A(r, p), arq = A(r, q);
+  A(r, p) = A(p, r) = c * arp - sn * arq;
+  A(r, q) = A(q, r) = sn * arp + c * arq;
+  return true;
+}
+
+inline double off_diagonal_max(const Mat3& A) {
+  return std::fmax(std::fabs(A(0, 1)), std::fmax(std::fabs(A(0, 2)), std::fabs(A(1, 2))));
+}
+
+inline void sort_ascending(Vec3& lambda, Mat3* V) {
+  for (int i = 0; i < 2; ++i)   // selection sort
     for (int j = i + 1; j < 3; ++j)
       if (lambda[j] < lambda[i]) {
         std::swap(lambda[i], lambda[j]);
-        V.col(i).swap(V.col(j));
+        if (V) V->col(i).swap(V->col(j));
       }
+}
+
+// Eigenvalues (ascending) and orthonormal eigenvectors (columns) of a symmetric 3x3 A, and the
+// eigenvalues of a second one B, by cyclic Jacobi rotations until every off-diagonal element is
+// below eps max|A| (eps max|B|): as accurate as Eigen's iterative SelfAdjointEigenSolver
+// (eigenvalues to ~eps |A|, which the often rank-deficient ellipsoid needs: the closed form
+// computeDirect loses half the digits of a double eigenvalue, e.g. a zero axis came out as
+// 1.6e-3 m/s^2 next to 32 m/s^2) in well under half its instructions. The two are done in one
+// loop: their rotations do not depend on each other, so the CPU overlaps the two chains of
+// square roots and divisions.
+void sym3_eigen2(Mat3 A, Vec3& lambda, Mat3& V, Mat3 B, Vec3& mu) {
+  V.setIdentity();
+  const double tol_a = std::numeric_limits<double>::epsilon() * A.cwiseAbs().maxCoeff();
+  const double tol_b = std::numeric_limits<double>::epsilon() * B.cwiseAbs().maxCoeff();
+  constexpr int kPairs[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};   // p, q, the third index r
+  for (int sweep = 0; sweep < 32; ++sweep) {
+    if (off_diagonal_max(A) <= tol_a && off_diagonal_max(B) <= tol_b) break;
+    for (const auto& pq : kPairs) {
+      const int p = pq[0], q = pq[1], r = pq[2];
+      double c, sn, cb, sb;
+      if (jacobi_rotate(A, p, q, r, tol_a, c, sn)) {
+        const Vec3 vp = V.col(p);
+        V.col(p) = c * vp - sn * V.col(q);
+        V.col(q) = sn * vp + c * V.col(q);
+      }
+      jacobi_rotate(B, p, q, r, tol_b, cb, sb);
+    }
+  }
+  lambda = A.diagonal();
+  mu = B.diagonal();
+  sort_ascending(lambda, &V);
+  sort_ascending(mu, nullptr);
 }
 
 // std::fmax / std::fmin (a NaN argument loses; glibc's choice on +-0) without the libm call
@@ -316,8 +355,10 @@ void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept
   }
   const Eigen::Matrix<double, 6, 3> DX = r.tau_mod_nm.asDiagonal() * ws.X;
   const Mat3 S = DX.transpose() * DX;    // K K^T
-  Vec3 lambda;
-  sym3_eigen(S, lambda, r.axis_dirs);
+  // Singular values of J_v from the eigenvalues of J_v J_v^T (relative error of sigma_min
+  // ~ eps cond^2, i.e. 1e-8 at cond = 1e4; beyond that the arm is singular).
+  Vec3 lambda, mu;
+  sym3_eigen2(S, lambda, r.axis_dirs, r.J_v * r.J_v.transpose(), mu);
   for (int i = 0; i < 3; ++i) {
     r.axes_m_s2[i] = std::sqrt(max_num(0.0, lambda[i]));
     Eigen::Index big;
@@ -334,11 +375,7 @@ void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept
   }
   r.i_mean_m = r.dis_m.sum() / 3;
 
-  // Singular values of J_v from the eigenvalues of J_v J_v^T (closed form: the relative error
-  // of sigma_min is ~ eps * cond^2, i.e. 1e-8 at cond = 1e4; beyond that the arm is singular).
-  Eigen::SelfAdjointEigenSolver<Mat3> ej;
-  ej.computeDirect(r.J_v * r.J_v.transpose(), Eigen::EigenvaluesOnly);
-  const Vec3 sv = ej.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const Vec3 sv = mu.cwiseMax(0.0).cwiseSqrt();
   r.manipulability_m3 = sv[0] * sv[1] * sv[2];
   r.condition_number = sv[0] > 0 ? sv[2] / sv[0] : std::numeric_limits<double>::infinity();
 }
