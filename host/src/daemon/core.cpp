@@ -208,7 +208,7 @@ void Core::on_frame(const can::Frame& f) noexcept
     state::Event ev = bus_.on_frame(f);
     if (bus_.bus_state() != before) bus_alarms(f.rx_us); // at the frame's time, not the next tick
     if (!ev.accepted) return;
-    state::SampleSet set;
+    state::SampleSet& set = set_;
     bool closed = false;
     switch (ev.kind) {
     case DXM_KIND_SYNC: closed = asm_.on_sync(ev.sync.counter, f.rx_us, set); break;
@@ -236,8 +236,7 @@ void Core::advance(int64_t now_us) noexcept
         int64_t t = std::min({ta, next_tick_us_, next_status_us_});
         if (t > now_us) break;
         if (t == ta) {
-            state::SampleSet set;
-            if (asm_.advance(t, set)) process_set(set);
+            if (asm_.advance(t, set_)) process_set(set_);
         } else if (t == next_tick_us_) {
             alarm_tick(t);
             next_tick_us_ += kTickUs;

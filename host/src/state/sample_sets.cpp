@@ -139,8 +139,12 @@ void SampleAssembler::store_joint(uint8_t joint, const dxm_joint_state_t& js, in
         if (dt_us > 0 && dt_us <= p_.joint_stale_us) {
             double dt = double(dt_us) * 1e-6;
             double raw = (s.qd_rad_s - prev_qd_[j]) / dt;
-            double tau = 1.0 / (2.0 * M_PI * p_.qdd_cutoff_hz);
-            qdd_[j] += dt / (dt + tau) * (raw - qdd_[j]);
+            if (dt_us != gain_dt_us_) {
+                double tau = 1.0 / (2.0 * M_PI * p_.qdd_cutoff_hz);
+                gain_ = dt / (dt + tau);
+                gain_dt_us_ = dt_us;
+            }
+            qdd_[j] += gain_ * (raw - qdd_[j]);
         } else {
             qdd_[j] = 0.0;
         }

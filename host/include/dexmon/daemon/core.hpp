@@ -126,6 +126,9 @@ private:
     std::unique_ptr<Evaluator> eval_;
     state::BusMonitor bus_;
     state::SampleAssembler asm_;
+    // the set the assembler closes into (every field written when it closes one): a member, as
+    // a local it was ~500 bytes zeroed per frame (~2 % of a replay's CPU)
+    state::SampleSet set_;
     can::SourceStats src_;
 
     bool started_ = false;

@@ -95,7 +95,7 @@ struct SampleSet {
 class SampleAssembler {
 public:
     explicit SampleAssembler(const AssemblerParams& p = {}) : p_(p) {}
-    void set_params(const AssemblerParams& p) { p_ = p; }
+    void set_params(const AssemblerParams& p) { p_ = p; gain_dt_us_ = -1; }
     const AssemblerParams& params() const { return p_; }
 
     // Each returns true when a set was closed (then `out` holds it). Call advance(t)
@@ -154,6 +154,8 @@ private:
     std::array<int64_t, kJoints> prev_t_us_{};
     std::array<bool, kJoints> have_prev_{};
     std::array<double, kJoints> qdd_{};
+    int64_t gain_dt_us_ = -1;           // the dt the gain a below was computed for (the
+    double gain_ = 0;                   // period repeats: two divisions a frame saved)
     std::array<int64_t, kJoints> sample_t_us_{}; // sample time of the latest value
 
     bool pressure_seen_ = false, pressure_fault_ = false;
