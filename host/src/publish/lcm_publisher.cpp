@@ -169,8 +169,10 @@ void LcmPublisher::flush()
 
 void LcmPublisher::wake()
 {
-    // Pairs with run(): it sets sleeping_ and then looks at the ring; we committed and then
-    // look at sleeping_ (both seq_cst), so one of us sees the other.
+    // Pairs with run(): it sets sleeping_ and then looks at the ring (seq_cst); we committed
+    // (release), fence, and then look at sleeping_: so one of us sees the other. One fence per
+    // wake-up decision, not one per record.
+    std::atomic_thread_fence(std::memory_order_seq_cst);
     if (sleeping_.load(std::memory_order_seq_cst) && sleeping_.exchange(false)) {
         uint64_t one = 1;
         if (write(wake_fd_, &one, sizeof one) < 0) {

@@ -43,11 +43,14 @@ public:
         res_at_ = at;
         return bytes() + (at & (cap_ - 1)) + kHeader;
     }
-    // Producer: publishes the record last reserved (size <= the reserved size).
+    // Producer: publishes the record last reserved (size <= the reserved size). A release
+    // store: a producer that then decides whether to wake a sleeping consumer needs a
+    // std::atomic_thread_fence(seq_cst) before it looks (a seq_cst store here, an x86 xchg,
+    // waited for the record's stores to reach the cache: ~4 % of a fast replay's CPU).
     void commit(uint32_t tag, size_t size)
     {
         put_header(res_at_ & (cap_ - 1), tag, uint32_t(size));
-        tail_.store(res_at_ + kHeader + pad(size), std::memory_order_seq_cst);
+        tail_.store(res_at_ + kHeader + pad(size), std::memory_order_release);
     }
 
     // Consumer: the oldest record, or false when the ring is empty.
