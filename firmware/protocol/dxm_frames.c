@@ -1,5 +1,6 @@
 /* dxm_frames: pack/unpack, CRC and unit helpers of PROTOCOL.md; see dxm_frames.h. */
 #include "dxm_frames.h"
+#include "dxm_crc8_pow.h"
 
 #include <string.h>
 
@@ -82,11 +83,15 @@ uint8_t dxm_crc8(const uint8_t *data, size_t len)
     return (uint8_t)(crc8_update(0xFFu, data, len) ^ 0xFFu);
 }
 
+/* The CRC over id low, id high, data[0..6] as nine table lookups (dxm_crc8_pow.h): 0x7C is
+ * the init 0xFF carried through the nine bytes (kCrc8Pow[7][0xFF]) xor the final 0xFF. The
+ * chain of nine dependent lookups was ~3 % of a fast replay's CPU on the host. */
 uint8_t dxm_frame_crc(const dxm_frame_t *frame)
 {
-    const uint8_t data_id[2] = {(uint8_t)(frame->id & 0xFFu), (uint8_t)(frame->id >> 8)};
-    uint8_t crc = crc8_update(0xFFu, data_id, sizeof data_id);
-    return (uint8_t)(crc8_update(crc, frame->data, 7) ^ 0xFFu);
+    const uint8_t *d = frame->data;
+    return (uint8_t)(0x7Cu ^ kCrc8Pow[7][frame->id & 0xFFu] ^ kCrc8Pow[6][(uint8_t)(frame->id >> 8)] ^
+                     kCrc8Pow[5][d[0]] ^ kCrc8Pow[4][d[1]] ^ kCrc8Pow[3][d[2]] ^ kCrc8Pow[2][d[3]] ^
+                     kCrc8Pow[1][d[4]] ^ kCrc8Pow[0][d[5]] ^ kCrc8Table[d[6]]);
 }
 
 uint8_t dxm_frame_counter(const dxm_frame_t *frame)

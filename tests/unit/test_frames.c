@@ -74,6 +74,25 @@ static void test_frames_crc_covers_data_id(void **state)
     assert_int_equal(dxm_frame_crc(&f), 0xC9);
 }
 
+/* The frame CRC by table lookups (dxm_crc8_pow.h) against the plain byte-at-a-time CRC over
+ * the nine bytes: every value of every byte (the others pseudo-random), then random frames. */
+static void test_frames_crc_lookup_equals_bytewise(void **state)
+{
+    (void)state;
+    uint32_t x = 12345u;
+    for (int n = 0; n < 9 * 256 + 200000; n++) {
+        uint8_t buf[10] = {0}; /* buf[9]: data[7], the CRC's own byte */
+        for (int k = 0; k < 9; k++) {
+            x = x * 1664525u + 1013904223u;
+            buf[k] = (uint8_t)(x >> 24);
+        }
+        if (n < 9 * 256) buf[n / 256] = (uint8_t)(n % 256);
+        dxm_frame_t f = mk((uint16_t)(buf[0] | buf[1] << 8), 8, buf + 2);
+        if (dxm_frame_crc(&f) != dxm_crc8(buf, 9))
+            fail_msg("frame %d: id 0x%04X: lookup 0x%02X, bytewise 0x%02X", n, f.id, dxm_frame_crc(&f), dxm_crc8(buf, 9));
+    }
+}
+
 /* ---- header examples ---- */
 
 static void test_frames_header_examples(void **state)
@@ -405,6 +424,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_frames_crc8_check_values),
         cmocka_unit_test(test_frames_crc_covers_data_id),
+        cmocka_unit_test(test_frames_crc_lookup_equals_bytewise),
         cmocka_unit_test(test_frames_header_examples),
         cmocka_unit_test(test_frames_joint_state_edges),
         cmocka_unit_test(test_frames_joint_motor_edges),
