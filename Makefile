@@ -15,12 +15,17 @@ LCM_URL ?= udpm://239.255.76.67:7667?ttl=0
 export LCM_DEFAULT_URL := $(LCM_URL)
 
 # SAN=1 builds everything with ASan + UBSan into its own tree.
+# Link-time optimisation otherwise: every CAN frame runs through the C protocol library, the
+# bus monitor and the sample assembler, separate units; inlined across them a fast replay of
+# the 1-hour soak log took ~4 % less time (3.18-3.29 s against 3.34-3.56 s, alternated).
 ifeq ($(SAN),1)
 OUT      := $(BUILD)/san
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+LTO      ?=
 else
 OUT      := $(BUILD)/default
 SANFLAGS :=
+LTO      ?= -flto=auto
 endif
 VENV    := $(BUILD)/venv
 PYTHON  := $(VENV)/bin/python
@@ -30,9 +35,9 @@ CXX     := g++
 WARN    := -Wall -Wextra -Werror
 OPT     ?= -O2 -g
 CPPFLAGS = -MMD -MP $(addprefix -I,$(INCLUDE_DIRS))
-CFLAGS   = -std=c11 $(WARN) $(OPT) $(SANFLAGS)
-CXXFLAGS = -std=c++17 $(WARN) $(OPT) $(SANFLAGS) $(shell pkg-config --cflags eigen3 2>/dev/null)
-LDFLAGS  = $(SANFLAGS)
+CFLAGS   = -std=c11 $(WARN) $(OPT) $(LTO) $(SANFLAGS)
+CXXFLAGS = -std=c++17 $(WARN) $(OPT) $(LTO) $(SANFLAGS) $(shell pkg-config --cflags eigen3 2>/dev/null)
+LDFLAGS  = $(SANFLAGS) $(LTO)
 
 # Every module appends: INCLUDE_DIRS, ALL_BINS (make all), UNIT_TESTS (CMocka
 # binaries run by make test), TEST_DEPS (built before make test runs anything).
