@@ -44,8 +44,8 @@ inline bool jacobi_rotate(Mat3& A, int p, int q, int r, double tol, double& c, d
   return true;
 }
 
-inline double off_diagonal_max(const Mat3& A) {
-  return std::fmax(std::fabs(A(0, 1)), std::fmax(std::fabs(A(0, 2)), std::fabs(A(1, 2))));
+inline bool diagonal_within(const Mat3& A, double tol) {
+  return std::fabs(A(0, 1)) <= tol && std::fabs(A(0, 2)) <= tol && std::fabs(A(1, 2)) <= tol;
 }
 
 inline void sort_ascending(Vec3& lambda, Mat3* V) {
@@ -71,7 +71,7 @@ void sym3_eigen2(Mat3 A, Vec3& lambda, Mat3& V, Mat3 B, Vec3& mu) {
   const double tol_b = std::numeric_limits<double>::epsilon() * B.cwiseAbs().maxCoeff();
   constexpr int kPairs[3][3] = {{0, 1, 2}, {0, 2, 1}, {1, 2, 0}};   // p, q, the third index r
   for (int sweep = 0; sweep < 32; ++sweep) {
-    if (off_diagonal_max(A) <= tol_a && off_diagonal_max(B) <= tol_b) break;
+    if (diagonal_within(A, tol_a) && diagonal_within(B, tol_b)) break;
     for (const auto& pq : kPairs) {
       const int p = pq[0], q = pq[1], r = pq[2];
       double c, sn, cb, sb;
