@@ -241,6 +241,7 @@ void LcmPublisher::queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us)
     if constexpr (flat) {
         flatten(m, rec + sizeof(int64_t));
         ring_.commit(tag | kFlat, size);
+        if (tag == DEXTERITY) ring_.prefetch_next(1024); // the next set's two records
     } else {
         const int n = encode(rec + sizeof(int64_t), 0, int(kMaxMessage), &m);
         if (n < 0) return too_large();  // reserved, never committed: the next reserve reuses it

@@ -53,6 +53,15 @@ public:
         tail_.store(res_at_ + kHeader + pad(size), std::memory_order_release);
     }
 
+    // Producer: asks the cache for the `bytes` after the last commit (where the next records
+    // go; the consumer's core read them last) ahead of writing them. A hint only.
+    void prefetch_next(size_t bytes) const
+    {
+        const uint64_t tail = tail_.load(std::memory_order_relaxed);
+        for (uint64_t at = tail; at < tail + bytes; at += 64)
+            __builtin_prefetch(reinterpret_cast<const uint8_t*>(buf_.get()) + (at & (cap_ - 1)), 1);
+    }
+
     // Consumer: the oldest record, or false when the ring is empty.
     bool peek(uint32_t& tag, const void*& data, size_t& size)
     {
