@@ -17,6 +17,9 @@ TASKSET    := $(if $(shell command -v taskset 2>/dev/null),taskset -c $(shell ec
 
 # -DNDEBUG: Pinocchio as released (its debug asserts run model.check(data) on every call: 2x).
 $(call obj,bench/pin_ref.cpp): CPPFLAGS += -isystem $(PIN_PREFIX)/include $(PIN_DEFS) -DNDEBUG
+# Nor link-time optimised: the reference is built as it was before the project's LTO (with it,
+# Pinocchio's crba ran in 5555 instructions instead of 7489: the same code, another compile).
+$(call obj,bench/pin_ref.cpp): LTO :=
 # Not instrumented under SAN=1: with -fsanitize=address Eigen switches to its handmade aligned
 # malloc, and freeing the library's (plain-malloc) pinocchio::Data buffers would then overflow.
 $(call obj,bench/pin_ref.cpp): SANFLAGS :=

@@ -12,6 +12,9 @@ DEXMON_CONFIG_DEFAULT := $(CURDIR)/host/config/deepsea_arm.yaml
 # Eigen's index asserts off as in the Pinocchio it is benchmarked against (~570 of 15.3k
 # instructions a call).
 $(call obj,$(DEXMON_MODEL_SRCS)): CXXFLAGS += -O3 -DEIGEN_NO_DEBUG
+# Not link-time optimised (the evaluator's stages are one unit already): through LTO
+# stage_kinematics took 4315 instructions instead of 3372 (dexmon_bench).
+$(call obj,$(DEXMON_MODEL_SRCS)): LTO :=
 
 $(DEXMON_MODEL_LIB): $(call obj,$(DEXMON_MODEL_SRCS))
 	@mkdir -p $(@D)
