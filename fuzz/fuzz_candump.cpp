@@ -1,6 +1,7 @@
 // libFuzzer target: the candump -l line parser and the replay reader of candump_log.hpp.
 // The input is a log file: each line (and the whole input as one line) goes through
-// parse_candump_line and is compared with a std::regex reading of the header's grammar;
+// parse_candump_line and is compared with a std::regex reading of the header's grammar (and
+// with parse_candump_line_general, the parser without its fast path for the common shape);
 // every parsed frame must survive format -> parse unchanged; the same bytes written to a
 // file and replayed by open_candump_log (fast) must give the same frames and counts.
 // Run with -close_fd_mask=2: the replay source reports malformed lines on stderr.
@@ -51,6 +52,10 @@ LineKind check_line(std::string_view line, Frame& f)
     f = Frame{};
     const LineKind k = dexmon::can::parse_candump_line(line, f);
     FUZZ_CHECK(k == LineKind::FRAME || k == LineKind::IGNORED || k == LineKind::MALFORMED, "kind %d", int(k));
+    Frame fg;
+    const LineKind kg = dexmon::can::parse_candump_line_general(line, fg);
+    FUZZ_CHECK(kg == k && (k != LineKind::FRAME || same(f, fg)), "the fast path differs from the general parser: '%.*s'",
+               int(line.size()), line.data());
     if (line.size() > dexmon::can::kMaxLineChars) {
         FUZZ_CHECK(k == LineKind::MALFORMED, "a line of %zu chars is not MALFORMED", line.size());
         return k;

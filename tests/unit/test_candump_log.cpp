@@ -112,6 +112,44 @@ void test_candump_log_lines(void** state)
     }
 }
 
+// The fast path for the common shape against the general parser alone: the same kind and
+// frame for the lines of the table, lines of the common shape, and every one-character
+// replacement (by a set of delimiters, digits, hex and non-hex letters), deletion and
+// insertion of them.
+void test_candump_log_fast_path_equals_general(void** state)
+{
+    (void)state;
+    std::vector<std::string> base;
+    for (const LineCase& c : kLines) base.push_back(c.line);
+    for (const char* l : {"(1765000129.636300) can0 182#55550100FBFF22D3", "(0000000000.000000) c 000#",
+                          "(9999999999.999999) vcan0 7FF#0102030405060708", "(1702460000.000100) abcdefghijklmno 1ab#cd",
+                          "(1702460000.000100) can0 800#00", "(1702460000.000100) can0 181#0011223344556677889"})
+        base.push_back(l);
+    const char subst[] = {' ', '\t', '\r', '\n', '#', '.', '(', ')', '_', '0', '7', '9', 'a', 'F', 'g', 'R', 'r', 'x', '\0'};
+    std::vector<std::string> lines = base;
+    for (const std::string& b : base) {
+        for (size_t i = 0; i <= b.size(); ++i) {
+            if (i < b.size()) {
+                lines.push_back(b.substr(0, i) + b.substr(i + 1));
+                for (char c : subst) lines.push_back(b.substr(0, i) + c + b.substr(i + 1));
+            }
+            for (char c : subst) lines.push_back(b.substr(0, i) + c + b.substr(i));
+        }
+    }
+    size_t frames = 0;
+    for (const std::string& l : lines) {
+        Frame a, b;
+        a.id = b.id = 0xDEAD;
+        const LineKind ka = dexmon::can::parse_candump_line(l, a), kb = dexmon::can::parse_candump_line_general(l, b);
+        if (ka != kb) fail_msg("line '%s': kind %d with the fast path, %d without", l.c_str(), int(ka), int(kb));
+        if (a.id != b.id || a.dlc != b.dlc || std::memcmp(a.data, b.data, 8) != 0 || a.rx_us != b.rx_us ||
+            a.is_error != b.is_error || a.is_extended != b.is_extended)
+            fail_msg("line '%s': another frame with the fast path", l.c_str());
+        frames += ka == LineKind::FRAME;
+    }
+    if (frames < 1000 || frames == lines.size()) fail_msg("%zu of %zu lines are frames", frames, lines.size());
+}
+
 void test_candump_log_oversized_line(void** state)
 {
     (void)state;
@@ -228,6 +266,7 @@ int main()
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_candump_log_lines),
+        cmocka_unit_test(test_candump_log_fast_path_equals_general),
         cmocka_unit_test(test_candump_log_oversized_line),
         cmocka_unit_test(test_candump_log_bad_log_counts),
         cmocka_unit_test(test_candump_log_missing_file),

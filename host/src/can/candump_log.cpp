@@ -53,7 +53,64 @@ int64_t mono_us() noexcept
 
 } // namespace
 
+namespace {
+// The shape candump -L and dexmon-sim write, `(1765000129.636300) can0 182#55550100FBFF22D3`
+// (10 + 6 timestamp digits, one space each side of the interface, 11-bit id, no blanks
+// around), read at fixed positions: false for any other line, which the general parser then
+// takes. It accepts a subset of what that parser accepts, with the same frame (tests:
+// test_candump_log_fast_path_equals_general); it halves the reader's time per line.
+bool parse_common_line(std::string_view s, Frame& out) noexcept
+{
+    const size_t n = s.size();
+    if (n < 26 || s[0] != '(' || s[11] != '.' || s[18] != ')' || s[19] != ' ') return false;
+    int64_t sec = 0, us = 0;
+    for (size_t k = 1; k <= 10; ++k) {
+        const unsigned d = unsigned(s[k]) - '0';
+        if (d > 9) return false;
+        sec = sec * 10 + d;
+    }
+    for (size_t k = 12; k <= 17; ++k) {
+        const unsigned d = unsigned(s[k]) - '0';
+        if (d > 9) return false;
+        us = us * 10 + d;
+    }
+    size_t i = 20;
+    while (i < n && s[i] != ' ') {
+        if (is_blank(s[i])) return false;
+        ++i;
+    }
+    if (i == 20 || i - 20 > 15 || i + 5 > n) return false; // interface 1..15, " III#" after
+    const int a = hexval(s[i + 1]), b = hexval(s[i + 2]), c = hexval(s[i + 3]);
+    if ((a | b | c) < 0 || s[i + 4] != '#') return false;
+    const uint32_t id = uint32_t(a) << 8 | uint32_t(b) << 4 | uint32_t(c);
+    if (id > 0x7FF) return false;
+    i += 5;
+    const size_t nhex = n - i;
+    if ((nhex & 1u) || nhex > 16) return false;
+    uint8_t data[8] = {};
+    for (size_t k = 0; k < nhex / 2; ++k) {
+        const int hi = hexval(s[i + 2 * k]), lo = hexval(s[i + 2 * k + 1]);
+        if ((hi | lo) < 0) return false;
+        data[k] = uint8_t(hi << 4 | lo);
+    }
+    // field by field: a local Frame copied whole was read back 16 bytes at a time right after
+    // its byte stores, a store-forwarding stall (a fifth of the reader's time)
+    out.id = id;
+    out.dlc = uint8_t(nhex / 2);
+    std::memcpy(out.data, data, sizeof data);
+    out.is_error = false;
+    out.is_extended = false;
+    out.rx_us = sec * 1000000 + us;
+    return true;
+}
+} // namespace
+
 LineKind parse_candump_line(std::string_view s, Frame& out) noexcept
+{
+    return parse_common_line(s, out) ? LineKind::FRAME : parse_candump_line_general(s, out);
+}
+
+LineKind parse_candump_line_general(std::string_view s, Frame& out) noexcept
 {
     if (s.size() > kMaxLineChars) return LineKind::MALFORMED;
     size_t e = s.size();

@@ -28,6 +28,8 @@ enum class LineKind { FRAME, IGNORED, MALFORMED };
 constexpr size_t kMaxLineChars = 160;
 
 LineKind parse_candump_line(std::string_view line, Frame& out) noexcept;
+// The same without its fast path for the common shape (what tests compare that path with).
+LineKind parse_candump_line_general(std::string_view line, Frame& out) noexcept;
 
 struct ReplayOptions {
     double speed = 1.0;     // log seconds per wall second; ignored when fast
