@@ -163,7 +163,7 @@ void* LcmPublisher::reserve(size_t size)
 
 void LcmPublisher::flush()
 {
-    if (ring_.empty() || (backlog_ && ring_.used() < (size_t(1) << 20))) return;
+    if (ring_.empty() || (backlog_ && ring_.used() < (size_t(256) << 10))) return;
     wake();
 }
 

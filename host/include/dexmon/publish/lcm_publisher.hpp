@@ -48,10 +48,9 @@ public:
     // waits), false when it has caught up.
     void set_backlog(bool backlog) { backlog_ = backlog; }
     // At the end of the caller's turn: wakes the publisher's thread if messages are queued
-    // and it sleeps; while working off a backlog only once 1 MiB (~1100 sets' messages) is
-    // queued (a wake-up, an eventfd write, costs ~9 us of the caller's time here; one per turn
-    // took 5 % of a fast replay's time, one per 64 KiB 2.6 % of its main thread, one per
-    // 256 KiB 1 %).
+    // and it sleeps; while working off a backlog only once 256 KiB (~500 messages) are queued
+    // (a wake-up, an eventfd write, costs ~9 us of the caller's time here; one per turn took
+    // 5 % of a fast replay's time, one per 64 KiB 2.6 % of its main thread).
     void flush();
     // Handle pending incoming messages (acks) without blocking, on the caller's thread, every
     // turn of its loop; returns how many acks wait. (On the LCM thread, waiting for LCM's
