@@ -2,7 +2,6 @@
 // coordinates at the world origin (angular; linear), Morison quadrature, bounds, ellipsoid.
 #include "dexmon/dexterity/evaluator.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
