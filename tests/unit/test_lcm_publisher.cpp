@@ -86,6 +86,15 @@ struct Expected {
     explicit Expected(long i) { make(i, a, js, dx); }
 };
 
+// Message `what` of pair i: its array f, got[f][0..kJoints), equals the source a.d[src[f]].
+void check_arrays(const char* what, long i, const double* const* got, const int* src, int n, const Arrays& a)
+{
+    for (int f = 0; f < n; ++f)
+        for (int j = 0; j < kJoints; ++j)
+            if (got[f][j] != a.d[src[f]][j])
+                fail_msg("%s %ld array %d [%d]: %g, expected %g", what, i, f, j, got[f][j], a.d[src[f]][j]);
+}
+
 void check_js(long i, const dexmon_joint_state_t& m)
 {
     const Expected e(i);
@@ -96,9 +105,8 @@ void check_js(long i, const dexmon_joint_state_t& m)
     assert_int_equal(m.partial, want.partial);
     assert_int_equal(m.num_joints, kJoints);
     const double* got[6] = {m.q_rad, m.qd_rad_s, m.qdd_rad_s2, m.motor_current_a, m.motor_speed_rad_s, m.winding_temp_c};
-    for (int f = 0; f < 6; ++f)
-        for (int j = 0; j < kJoints; ++j)
-            if (got[f][j] != a.d[f][j]) fail_msg("JOINT_STATE %ld array %d [%d]: %g, expected %g", i, f, j, got[f][j], a.d[f][j]);
+    const int src[6] = {0, 1, 2, 3, 4, 5};
+    check_arrays("JOINT_STATE", i, got, src, 6, a);
     assert_memory_equal(m.flags, a.flags, sizeof a.flags);
     assert_memory_equal(m.valid, a.valid, sizeof a.valid);
 }
@@ -114,9 +122,7 @@ void check_dx(long i, const dexmon_dexterity_t& m)
     assert_int_equal(m.num_joints, kJoints);
     const double* got[4] = {m.tau_v_nm, m.tau_vref_nm, m.qd_lim_rad_s, m.tau_mod_nm};
     const int src[4] = {6, 7, 0, 1};
-    for (int f = 0; f < 4; ++f)
-        for (int j = 0; j < kJoints; ++j)
-            if (got[f][j] != a.d[src[f]][j]) fail_msg("DEXTERITY %ld array %d [%d]: %g, expected %g", i, f, j, got[f][j], a.d[src[f]][j]);
+    check_arrays("DEXTERITY", i, got, src, 4, a);
     assert_true(m.i_mean_m == want.i_mean_m);
     assert_true(m.axis_dir[2][1] == want.axis_dir[2][1]);
     assert_true(m.eval_time_us == want.eval_time_us);

@@ -59,21 +59,24 @@ namespace {
 // around), read at fixed positions: false for any other line, which the general parser then
 // takes. It accepts a subset of what that parser accepts, with the same frame (tests:
 // test_candump_log_fast_path_equals_general); it halves the reader's time per line.
+// The decimal number in s[at, at + count), all digits; false if one is not.
+bool fixed_digits(std::string_view s, size_t at, size_t count, int64_t& v) noexcept
+{
+    v = 0;
+    for (size_t k = at; k < at + count; ++k) {
+        const unsigned d = unsigned(s[k]) - '0';
+        if (d > 9) return false;
+        v = v * 10 + d;
+    }
+    return true;
+}
+
 bool parse_common_line(std::string_view s, Frame& out) noexcept
 {
     const size_t n = s.size();
     if (n < 26 || s[0] != '(' || s[11] != '.' || s[18] != ')' || s[19] != ' ') return false;
-    int64_t sec = 0, us = 0;
-    for (size_t k = 1; k <= 10; ++k) {
-        const unsigned d = unsigned(s[k]) - '0';
-        if (d > 9) return false;
-        sec = sec * 10 + d;
-    }
-    for (size_t k = 12; k <= 17; ++k) {
-        const unsigned d = unsigned(s[k]) - '0';
-        if (d > 9) return false;
-        us = us * 10 + d;
-    }
+    int64_t sec, us;
+    if (!fixed_digits(s, 1, 10, sec) || !fixed_digits(s, 12, 6, us)) return false;
     size_t i = 20;
     while (i < n && s[i] != ' ') {
         if (is_blank(s[i])) return false;

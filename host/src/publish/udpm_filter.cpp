@@ -76,7 +76,8 @@ int udpm_port(const std::string& url)
         u = env && *env ? env : "udpm://239.255.76.67:7667";
     }
     if (u.rfind("udpm://", 0) != 0) return -1;
-    const std::string hostport = u.substr(7, u.find('?') == std::string::npos ? std::string::npos : u.find('?') - 7);
+    const size_t query = u.find('?');
+    const std::string hostport = u.substr(7, query == std::string::npos ? std::string::npos : query - 7);
     const size_t colon = hostport.find(':');
     if (colon == std::string::npos) return kDefaultPort;
     char* end;
