@@ -237,6 +237,7 @@ const char* const kBomb = "l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]  # BAD\n"
                           "l3: &l3 [*l2, *l2, *l2, *l2, *l2, *l2, *l2, *l2, *l2, *l2]\n"
                           "l4: &l4 [*l3, *l3, *l3, *l3, *l3, *l3, *l3, *l3, *l3, *l3]\n"
                           "l5: &l5 [*l4, *l4, *l4, *l4, *l4, *l4, *l4, *l4, *l4, *l4]\n";
+const std::string kDeep = "deep: " + std::string(3000, '[') + std::string(3000, ']') + "  # BAD\n";
 EditRow g_edits[] = {
     {"duplicate_top_level_key", "", "oil: hydraulic_10  # BAD\n", "oil: duplicate key (first at line @)", true},
     {"duplicate_nested_key", "  c_m: 1.0", "  c_m: 1.0\n  c_r: 2.0  # BAD", "hydrodynamics.c_r: duplicate key", true},
@@ -249,6 +250,7 @@ EditRow g_edits[] = {
      "YAML syntax: ',' at column 3 starts no value", true},
     {"alias_bomb", "urdf: deepsea_arm.urdf", "urdf: deepsea_arm.urdf\nbomb:\n  - *l5", "more than 100000 nodes", false},
     {"self_alias", "", "loop: &me [*me]\n", "nested more than 32 levels", false},
+    {"nested_3000_deep", "", kDeep.c_str(), "YAML syntax: nesting reaches the parser's limit of 500 levels", true},
     {"quadrature_huge", "quadrature_points: 8", "quadrature_points: 99999999999999999999  # BAD",
      "hydrodynamics.quadrature_points: 99999999999999999999 is outside 1..16", true},
     {"decimation_huge", "dexterity_decimation: 1", "dexterity_decimation: 99999999999999999999  # BAD",

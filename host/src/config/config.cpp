@@ -5,6 +5,7 @@
 #include "dexmon/alarm/table.hpp"
 #include "dexmon/util/file_read.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
@@ -708,6 +709,10 @@ YAML::Node load_document(const std::string& path, Config& cfg)
     try {
         check_one_document(path, text);
         root = YAML::Load(text);
+    } catch (const YAML::DeepRecursion& e) { // yaml-cpp's own guard, whose message is "bad file"
+        throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) +
+                          ": YAML syntax: nesting reaches the parser's limit of " + std::to_string(e.depth()) +
+                          " levels");
     } catch (const YAML::Exception& e) {
         throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
     }
