@@ -23,7 +23,9 @@ $(call obj,bench/pin_ref.cpp): LTO :=
 # Not instrumented under SAN=1: with -fsanitize=address Eigen switches to its handmade aligned
 # malloc, and freeing the library's (plain-malloc) pinocchio::Data buffers would then overflow.
 $(call obj,bench/pin_ref.cpp): SANFLAGS :=
-$(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(DEXMON_MODEL_LIBS)
+# The estimator's row runs the daemon's ActuatorHealth (host/daemon/build.mk, read after this
+# file: its library named by path).
+$(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(OUT)/lib/libdexmon_daemon.a $(DEXMON_MODEL_LIBS)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(DEXMON_MODEL_LDLIBS) $(PIN_LDLIBS)
 

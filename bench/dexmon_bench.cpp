@@ -1,5 +1,6 @@
 // `make bench`: median time of one dexmon evaluation and of each stage, heap allocations per
-// evaluation, and Pinocchio's crba + jacobian + rnea on the same URDF in the same run (the ratio).
+// evaluation, and Pinocchio's crba + jacobian + rnea on the same URDF in the same run (the ratio);
+// what the viscous-drag estimator and the re-evaluation from the measured oil add to a set.
 //
 // Usage: dexmon_bench [--config YAML] [--batches N] [--calls N] [--out FILE.md] [--readme README.md]
 //                     [--instr-run | --instr-from CALLGRIND_OUT]
@@ -23,8 +24,11 @@
 
 #include "alloc_count.hpp"
 #include "dexmon/config/config.hpp"
+#include "dexmon/daemon/health.hpp"
+#include "dexmon/daemon/validity.hpp"
 #include "dexmon/dexterity/evaluator.hpp"
 #include "dexmon/model/arm_model.hpp"
+#include "dxm_frames.h"
 #include "pin_ref.hpp"
 
 namespace {
@@ -51,6 +55,71 @@ struct Measure {
 };
 
 volatile double g_sink;
+
+// What the viscous-drag estimator adds to a sample set: ActuatorHealth::on_set as
+// Core::process_set calls it, on sets one SYNC period apart of which every
+// DXM_MOTOR_EVERY_N_SYNC-th brings a JOINT_MOTOR round of all six joints (sampled at the
+// previous set, as the nodes send it). The states are the pool's, slowed so that every sample
+// passes the estimator's speed and acceleration gates (the costly path), with the currents of
+// the configured oil and seal friction.
+class EstimatorBench {
+public:
+    EstimatorBench(const Config& cfg, Evaluator& ev, const std::vector<EvalInput>& pool)
+        : period_us_(std::llround(cfg.bus.sync_period_s * 1e6)), st_(pool.size())
+    {
+        health_.configure(cfg);
+        const estimate::Params p = estimate::params_of(cfg);
+        for (size_t k = 0; k < pool.size(); ++k) {
+            State& x = st_[k];
+            x.in = pool[k];
+            for (int j = 0; j < kJoints; ++j) {
+                x.in.qd_rad_s[j] = (x.in.qd_rad_s[j] < 0 ? -0.05 : 0.05) + x.in.qd_rad_s[j];
+                x.in.qdd_rad_s2[j] *= 0.4;
+            }
+            ev.evaluate(x.in, x.r);
+            const Vec6 load = joint_load_nm(x.r, x.in.qdd_rad_s2);
+            for (int j = 0; j < kJoints; ++j) {
+                const double I = p.ratio[j], ieta = I * p.efficiency[j], qd = x.in.qd_rad_s[j];
+                const double y = p.c_v_m3[j] * x.r.mu_table_pa_s * I * qd + (qd > 0 ? 1 : -1) * p.coulomb_nm[j] / ieta;
+                x.current_a[size_t(j)] = (y + load[j] / ieta) / p.k_t_nm_a[j];
+            }
+        }
+        v_.joint_valid.fill(true);
+        set_.pressure_seen = true;
+        set_.pressure_stale = false;
+        for (state::JointSample& q : set_.joints) q.present = q.seen = true;
+    }
+
+    double set() noexcept
+    {
+        ++n_;
+        const State& x = st_[size_t(n_) % st_.size()];
+        set_.t_us = n_ * period_us_;
+        set_.pressure_pa = x.in.pressure_pa;
+        if (n_ % DXM_MOTOR_EVERY_N_SYNC == 1)
+            for (int j = 0; j < kJoints; ++j) {
+                state::JointSample& q = set_.joints[size_t(j)];
+                q.motor_seen = true;
+                q.motor_rx_us = set_.t_us - period_us_ / 2;
+                q.motor_current_a = st_[size_t(n_ - 1) % st_.size()].current_a[size_t(j)];
+            }
+        health_.on_set(set_, v_, x.in, x.r);
+        return health_.estimate().k;
+    }
+    const estimate::Estimate& estimate() const noexcept { return health_.estimate(); }
+
+private:
+    struct State {
+        EvalInput in;
+        EvalResult r;
+        std::array<double, kJoints> current_a{};
+    };
+    int64_t period_us_, n_ = 0;
+    std::vector<State, Eigen::aligned_allocator<State>> st_;
+    daemon::ActuatorHealth health_;
+    daemon::Validity v_;
+    state::SampleSet set_;
+};
 
 double median_of(std::vector<double> v, double q = 0.5)
 {
@@ -286,6 +355,29 @@ int main(int argc, char** argv)
             stage_gravity_buoyancy(model, params, s.ws, s.r);
             return s.r.M(0, 5) + s.r.nqd_nm[1];
         });
+        EstimatorBench estimator(cfg, ev, in);
+        const size_t estimator_row = ms.size();
+        add("viscous-drag estimator per sample set (`ActuatorHealth::on_set`; a JOINT_MOTOR round every " +
+                std::to_string(DXM_MOTOR_EVERY_N_SYNC) + " sets: six RLS updates and the pool)",
+            [&](int) { return estimator.set(); });
+        struct Evaluated { // an evaluator with its workspace after evaluate(in, r)
+            Evaluator ev;
+            EvalInput in;
+            EvalResult r;
+        };
+        std::vector<Evaluated, Eigen::aligned_allocator<Evaluated>> evd;
+        for (int k = 0; k < kStates; ++k) {
+            evd.push_back(Evaluated{Evaluator(model, params), in[k], EvalResult{}});
+            evd.back().ev.evaluate(evd.back().in, evd.back().r);
+            evd.back().in.viscosity_factor = 1.4;
+        }
+        add("re-evaluation from the measured oil per set (`Evaluator::evaluate_viscosity`: oil, bounds, "
+            "ellipsoid; `viscosity_source: measured` once steady)",
+            [&](int i) {
+                Evaluated& e = evd[size_t(i & (kStates - 1))];
+                e.ev.evaluate_viscosity(e.in, e.r);
+                return e.r.i_mean_m;
+            });
         add("Pinocchio `crba`", [&](int i) {
             pin.crba(P(i).q_rad);
             return pin.checksum();
@@ -392,12 +484,21 @@ int main(int argc, char** argv)
             "J_v %.1e m, M q̈ + N q̇ + g vs rnea %.1e relative.\n",
             full < 2000 ? "yes" : "no", full, full <= ref_ns ? "yes" : "no", full / ref_ns, kPool, err_m, err_j, err_t);
         t << line;
+        const Measure& est = ms[estimator_row];
+        std::snprintf(line, sizeof line,
+                      "Estimator: %.0f ns per sample set, %.1f %% of the full evaluation (goal <= 10 %%: **%s**); "
+                      "its pooled viscosity against the table at the end %.6f (currents of the table's oil: 1), %d "
+                      "joints identified.\n",
+                      median_of(est.ns), 100 * median_of(est.ns) / full, median_of(est.ns) <= 0.1 * full ? "yes" : "no",
+                      estimator.estimate().k, estimator.estimate().joints_identified);
+        t << line;
         if (instr) {
             std::snprintf(
                 line, sizeof line,
                 "By instructions (callgrind, load-independent): full evaluation %.0f, Pinocchio's three calls %.0f "
-                "(%.2fx).\n",
-                ms[0].instr_per_call, ref.instr_per_call, ms[0].instr_per_call / ref.instr_per_call);
+                "(%.2fx); estimator per set %.0f (%.1f %% of the evaluation).\n",
+                ms[0].instr_per_call, ref.instr_per_call, ms[0].instr_per_call / ref.instr_per_call, est.instr_per_call,
+                100 * est.instr_per_call / ms[0].instr_per_call);
             t << line;
         }
         const std::string table = t.str();

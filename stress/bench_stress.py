@@ -34,19 +34,22 @@ import stresslib as sl  # noqa: E402
 
 
 def bench_rows(path):
-    """dexmon_bench's table -> {'dexmon': (ns, ratio, instr), 'pin': (ns, 1, instr)}."""
+    """dexmon_bench's table -> {'dexmon': (ns, ratio, instr), 'pin': (ns, 1, instr),
+    'estimator': (ns, ratio, instr)}."""
     out = {}
     for line in open(path):
         cells = [c.strip().replace("**", "") for c in line.strip().strip("|").split("|")]
         if len(cells) < 7:
             continue
         key = "dexmon" if cells[0].startswith("dexmon full evaluation") else \
-            "pin" if cells[0].startswith("Pinocchio crba + jacobian + rnea") else None
+            "pin" if cells[0].startswith("Pinocchio crba + jacobian + rnea") else \
+            "estimator" if cells[0].startswith("viscous-drag estimator per sample set") else None
         if key:
             instr = float(cells[5]) if re.match(r"^[\d.]+$", cells[5]) else None
             out[key] = (float(cells[1]), float(cells[3]), instr)
-    if set(out) != {"dexmon", "pin"}:
-        raise ValueError(f"{path}: no 'dexmon full evaluation' / 'Pinocchio crba + jacobian + rnea' rows")
+    if set(out) != {"dexmon", "pin", "estimator"}:
+        raise ValueError(f"{path}: no 'dexmon full evaluation' / 'Pinocchio crba + jacobian + rnea' / "
+                         "'viscous-drag estimator per sample set' rows")
     return out
 
 
@@ -183,6 +186,12 @@ def main():
         rows.append(("dexterity evaluation, instructions/call (callgrind)", f"{ev['dexmon'][2]:.0f}",
                      "Pinocchio crba + jacobian + rnea", f"{ev['pin'][2]:.0f}",
                      f"{ev['dexmon'][2] / ev['pin'][2]:.2f}x instructions", ""))
+    est_ns, est_instr = ev["estimator"][0], ev["estimator"][2]
+    est_label = "viscous-drag estimator per sample set, ns (median" + \
+        (f"; {est_instr:.0f} instructions)" if est_instr else ")")
+    est_ok = est_ns <= 0.1 * ev["dexmon"][0]
+    rows.append((est_label, f"{est_ns:.0f}", "dexterity evaluation", f"{ev['dexmon'][0]:.0f}",
+                 f"{100 * est_ns / ev['dexmon'][0]:.1f} %", "<= 10 %: " + ("yes" if est_ok else "no")))
     rows += [
         (f"replay throughput, frames/s of CPU time ({frames} frames, {syncs} sets)", fmt_rate(dx_fps_cpu),
          "Python pipeline (python-can + cantools + pinocchio + numpy)", fmt_rate(py["frames_per_s_cpu"]),
