@@ -59,8 +59,9 @@ bool Machine::update(double value, int64_t now_us) noexcept
     value_ = value;
     valid_ = seen_ = true;
     if (!p_.enabled) return update_invalid(now_us);
+    if (!condition_step(value, now_us)) return false; // the usual case: nothing toggles
     return change(Cause::CONDITION, now_us, [&] {
-        if (!condition_step(value, now_us) || !visible()) return;
+        if (!visible()) return;
         if (active_)
             base_ = State::UNACKED; // from NORMAL, RTN_UNACKED or LATCHED
         else if (base_ == State::UNACKED)

@@ -18,8 +18,8 @@ Bank::Bank(const Table& table, Listener& listener) : listener_(listener)
             s.row = &row;
             s.index = i;
             s.instance = row.instances.id[size_t(i)];
-            for (int b = 0; b < kClocks; ++b)
-                if (row.clock & (1u << b)) by_clock_[size_t(b)][size_t(n_by_clock_[size_t(b)]++)] = uint8_t(n_);
+            for (unsigned clock = 0; clock < by_clock_.size(); ++clock)
+                if (row.clock & clock) by_clock_[clock][size_t(n_by_clock_[clock]++)] = uint8_t(n_);
             ++n_;
         }
     for (int i = 0; i < n_; ++i) {
@@ -73,19 +73,17 @@ bool Bank::suppressed(const Slot& s, const Inputs& in) const noexcept
 void Bank::update(uint8_t clock, const Inputs& in, int64_t t_us) noexcept
 {
     if (clock & kOnTick)
-        for (int i = 0; i < n_; ++i)
-            if (slots_[size_t(i)].m.tick(t_us)) changed(slots_[size_t(i)], t_us);
-    for (int b = 0; b < kClocks; ++b) {
-        if (!(clock & (1u << b))) continue;
-        for (int k = 0; k < n_by_clock_[size_t(b)]; ++k) {
-            Slot& s = slots_[by_clock_[size_t(b)][size_t(k)]];
-            // a row on several clocks runs once per update
-            if ((s.row->clock & clock & ((1u << b) - 1)) != 0) continue;
-            if (s.m.set_suppressed(suppressed(s, in), t_us)) changed(s, t_us);
-            double v = s.row->rule(in, s.index, s.k);
-            if (s.first_out >= 0 && slots_[size_t(s.first_out)].m.condition()) v = std::nan("");
-            if (std::isnan(v) ? s.m.update_invalid(t_us) : s.m.update(v, t_us)) changed(s, t_us);
+        for (int i = 0; i < n_; ++i) {
+            Slot& s = slots_[size_t(i)];
+            if (s.m.shelved() && s.m.tick(t_us)) changed(s, t_us);
         }
+    const unsigned c = clock & (by_clock_.size() - 1);
+    for (int k = 0; k < n_by_clock_[c]; ++k) {
+        Slot& s = slots_[by_clock_[c][size_t(k)]];
+        if (s.m.set_suppressed(suppressed(s, in), t_us)) changed(s, t_us);
+        double v = s.row->rule(in, s.index, s.k);
+        if (s.first_out >= 0 && slots_[size_t(s.first_out)].m.condition()) v = std::nan("");
+        if (std::isnan(v) ? s.m.update_invalid(t_us) : s.m.update(v, t_us)) changed(s, t_us);
     }
 }
 

@@ -85,8 +85,9 @@ private:
     Listener& listener_;
     std::array<Slot, kMaxSlots> slots_{};
     int n_ = 0;
-    std::array<std::array<uint8_t, kMaxSlots>, kClocks> by_clock_{}; // slot indices per clock bit
-    std::array<int, kClocks> n_by_clock_{};
+    // per value of update()'s clock argument, the slots it runs, in slot order
+    std::array<std::array<uint8_t, kMaxSlots>, 1u << kClocks> by_clock_{};
+    std::array<int, 1u << kClocks> n_by_clock_{};
     int64_t seq_ = 0;
 };
 
