@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -61,7 +62,7 @@ volatile double g_sink;
 // DXM_MOTOR_EVERY_N_SYNC-th brings a JOINT_MOTOR round of all six joints (sampled at the
 // previous set, as the nodes send it). The states are the pool's, slowed so that every sample
 // passes the estimator's speed and acceleration gates (the costly path), with the currents of
-// the configured oil and seal friction.
+// the configured oil and seal friction in JOINT_MOTOR's 1-mA steps.
 class EstimatorBench {
 public:
     EstimatorBench(const Config& cfg, Evaluator& ev, const std::vector<EvalInput>& pool)
@@ -81,7 +82,7 @@ public:
             for (int j = 0; j < kJoints; ++j) {
                 const double I = p.ratio[j], ieta = I * p.efficiency[j], qd = x.in.qd_rad_s[j];
                 const double y = p.c_v_m3[j] * x.r.mu_table_pa_s * I * qd + (qd > 0 ? 1 : -1) * p.coulomb_nm[j] / ieta;
-                x.current_a[size_t(j)] = (y + load[j] / ieta) / p.k_t_nm_a[j];
+                x.current_a[size_t(j)] = std::round((y + load[j] / ieta) / p.k_t_nm_a[j] * 1e3) * 1e-3; // 1 mA
             }
         }
         v_.joint_valid.fill(true);
