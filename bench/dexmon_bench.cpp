@@ -486,12 +486,13 @@ int main(int argc, char** argv)
             full < 2000 ? "yes" : "no", full, full <= ref_ns ? "yes" : "no", full / ref_ns, kPool, err_m, err_j, err_t);
         t << line;
         const Measure& est = ms[estimator_row];
+        const double est_ns = median_of(est.ns);
         std::snprintf(line, sizeof line,
                       "Estimator: %.0f ns per sample set, %.1f %% of the full evaluation (goal <= 10 %%: **%s**); "
                       "its pooled viscosity against the table at the end %.6f (currents of the table's oil: 1), %d "
                       "joints identified.\n",
-                      median_of(est.ns), 100 * median_of(est.ns) / full, median_of(est.ns) <= 0.1 * full ? "yes" : "no",
-                      estimator.estimate().k, estimator.estimate().joints_identified);
+                      est_ns, 100 * est_ns / full, est_ns <= 0.1 * full ? "yes" : "no", estimator.estimate().k,
+                      estimator.estimate().joints_identified);
         t << line;
         if (instr) {
             std::snprintf(

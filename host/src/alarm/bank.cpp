@@ -73,10 +73,8 @@ bool Bank::suppressed(const Slot& s, const Inputs& in) const noexcept
 void Bank::update(uint8_t clock, const Inputs& in, int64_t t_us) noexcept
 {
     if (clock & kOnTick)
-        for (int i = 0; i < n_; ++i) {
-            Slot& s = slots_[size_t(i)];
-            if (s.m.shelved() && s.m.tick(t_us)) changed(s, t_us);
-        }
+        for (int i = 0; i < n_; ++i)
+            if (slots_[size_t(i)].m.tick(t_us)) changed(slots_[size_t(i)], t_us);
     const unsigned c = clock & (by_clock_.size() - 1);
     for (int k = 0; k < n_by_clock_[c]; ++k) {
         Slot& s = slots_[by_clock_[c][size_t(k)]];
