@@ -183,8 +183,11 @@ def test_alarm_cli_shelve_and_ack_a_live_replay(tmp_path):
     con = sqlite3.connect(journal)
     assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     verdicts = [v for v, in con.execute("SELECT verdict FROM commands ORDER BY id")]
-    assert verdicts == ["applied", "rejected: unknown operator",
-                        "ignored: unauthenticated ALARM_ACK (commands.legacy_ack is false)", "applied"], verdicts
+    # bob's command and the raw ALARM_ACK come from two senders on two channels, one right after
+    # the other: dexmond may receive them in either order.
+    assert verdicts[0] == verdicts[3] == "applied" and len(verdicts) == 4, verdicts
+    assert sorted(verdicts[1:3]) == ["ignored: unauthenticated ALARM_ACK (commands.legacy_ack is false)",
+                                     "rejected: unknown operator"], verdicts
     shelved = con.execute("SELECT state, operator_id, shelved_until_us - utime_us FROM transitions "
                           "WHERE name = 'DEXTERITY_LOW' AND instance = 1 AND cause = 2").fetchall()
     assert shelved == [(alarm_t.STATE_SHELVED, "alice", 1800 * 10**6)]
