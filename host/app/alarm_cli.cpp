@@ -122,11 +122,4 @@ std::string config_path(const Options& o)
     return DEXMON_CONFIG_DEFAULT;
 }
 
-int64_t wall_us()
-{
-    timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-
 } // namespace dexmon::cli

@@ -40,6 +40,5 @@ int64_t time_us(const std::string& s, int64_t now_us); // epoch s, YYYY-MM-DD[TH
 std::string utc(int64_t us);                           // "YYYY-MM-DD HH:MM:SS.mmm"
 std::string alarm_label(const std::string& name, int32_t instance); // "NAME #i", or "NAME"
 std::string config_path(const Options& o);                          // --config, $DEXMON_CONFIG, the shipped YAML
-int64_t wall_us();
 
 } // namespace dexmon::cli

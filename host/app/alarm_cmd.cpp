@@ -16,6 +16,7 @@
 #include "dexmon/alarm/table.hpp"
 #include "dexmon/command/keys_file.hpp"
 #include "dexmon/config/config.hpp"
+#include "dexmon/util/clock.hpp"
 #include "dexmon_alarm_command_t.h"
 #include "dexmon_alarm_t.h"
 
@@ -112,8 +113,8 @@ void on_alarm(const lcm_recv_buf_t* rbuf, const char*, const dexmon_alarm_t* m, 
 
 int wait_for_event(lcm_t* lcm, Wait& w, double seconds)
 {
-    const int64_t end = cli::wall_us() + int64_t(seconds * 1e6);
-    while (!w.seen && cli::wall_us() < end) lcm_handle_timeout(lcm, 50);
+    const int64_t end = util::realtime_us() + int64_t(seconds * 1e6);
+    while (!w.seen && util::realtime_us() < end) lcm_handle_timeout(lcm, 50);
     if (!w.seen) std::fprintf(stderr, "dexmon alarm: no ALARM event of this command within %g s\n", seconds);
     return w.seen ? 0 : 1;
 }
@@ -134,7 +135,7 @@ command::Command build(const cli::Options& o, const command::Key& key, const std
     }
     if (!command::set(c.comment, o.get("--comment").c_str())) throw cli::UsageError("--comment: longer than 255 bytes");
     command::set(c.operator_id, key.operator_id);
-    c.utime_us = cli::wall_us();
+    c.utime_us = util::realtime_us();
     c.seq = next_seq(key_file, c.utime_us);
     return c;
 }

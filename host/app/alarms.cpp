@@ -14,6 +14,7 @@
 #include <string>
 
 #include "alarm_cli.hpp"
+#include "dexmon/util/clock.hpp"
 #include "dexmon/alarm/alarm.hpp"
 #include "dexmon/command/command.hpp"
 #include "dexmon/config/config.hpp"
@@ -51,7 +52,7 @@ std::string journal_path(const cli::Options& o)
 journal::Filter filter(const cli::Options& o)
 {
     journal::Filter f;
-    const int64_t now = cli::wall_us();
+    const int64_t now = util::realtime_us();
     if (o.values.count("--from")) f.from_us = cli::time_us(o.get("--from"), now);
     if (o.values.count("--to")) f.to_us = cli::time_us(o.get("--to"), now);
     if (o.values.count("--alarm")) f.code = cli::alarm_code(o.get("--alarm"));
@@ -241,7 +242,7 @@ int report(const journal::Reader& r, const cli::Options& o)
     int64_t lo = INT64_MAX, hi = INT64_MIN;
     for (const auto& t : rows) lo = std::min(lo, t.utime_us), hi = std::max(hi, t.utime_us);
     for (const auto& e : ev) lo = std::min(lo, e.utime_us), hi = std::max(hi, e.utime_us);
-    if (lo > hi) lo = hi = cli::wall_us();
+    if (lo > hi) lo = hi = util::realtime_us();
     const int64_t a = o.values.count("--from") ? from : lo, b = o.values.count("--to") ? to : hi + 1;
     if (!(a < b)) throw cli::UsageError("--from is not before --to");
     const journal::Figures f = journal::report(rows, a, b);

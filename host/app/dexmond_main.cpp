@@ -20,6 +20,7 @@
 #include "dexmon/daemon/evaluator_model.hpp"
 #include "dexmon/model/arm_model.hpp"
 #include "dexmon/publish/lcm_publisher.hpp"
+#include "dexmon/util/clock.hpp"
 #include "dexmond_ops.hpp"
 
 namespace {
@@ -42,19 +43,8 @@ public:
     }
 };
 
-int64_t mono_ns()
-{
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-int64_t wall_us()
-{
-    timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
+using dexmon::util::mono_ns;
+using dexmon::util::realtime_us;
 
 const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X | --fast] [--exit-at-end])\n"
                       "               [--config YAML] [--lcm-url URL] [--record FILE.lcmlog]\n"
@@ -206,7 +196,7 @@ int main(int argc, char** argv)
     dexmon::daemon::Core core(cfg, evaluator, *pub, log, src->name(), lat, mono_ns);
     dexmond::Operations ops(core);
     try {
-        ops.start(cfg, args.config, src->name(), wall_us());
+        ops.start(cfg, args.config, src->name(), realtime_us());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "dexmond: %s\n", e.what());
         return 2;

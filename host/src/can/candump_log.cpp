@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "dexmon/can/clock_guard.hpp"
+#include "dexmon/util/clock.hpp"
 #include "dexmon/util/file_read.hpp"
 #include "dexmon/util/signals.hpp"
 #include "dexmon/util/spsc_ring.hpp"
@@ -50,12 +51,7 @@ void sleep_us(int64_t us) noexcept
     nanosleep(&ts, nullptr); // a signal cuts it short; the caller loops
 }
 
-int64_t mono_us() noexcept
-{
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
+using util::mono_us;
 
 } // namespace
 

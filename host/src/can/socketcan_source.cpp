@@ -18,23 +18,14 @@
 #include <stdexcept>
 
 #include "dexmon/can/clock_guard.hpp"
+#include "dexmon/util/clock.hpp"
 #include "dexmon/state/bus_monitor.hpp"
 
 namespace dexmon::can {
 namespace {
 
-int64_t realtime_us()
-{
-    timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-int64_t mono_us()
-{
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
+using util::mono_us;
+using util::realtime_us;
 
 // CLOCK_REALTIME and CLOCK_MONOTONIC read as one pair: between realtime readings less than
 // 1 ms apart (the thread preempted in between would look like a step of the clock), the best

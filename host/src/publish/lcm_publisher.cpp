@@ -17,19 +17,13 @@
 #include <type_traits>
 
 #include "dexmon/publish/udpm_filter.hpp"
+#include "dexmon/util/clock.hpp"
 #include "dexmon/util/signals.hpp"
 
 #include "dexmon_alarm_ack_t.h"
 
 namespace dexmon::publish {
-namespace {
-int64_t realtime_us()
-{
-    timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-} // namespace
+using util::realtime_us;
 
 LcmPublisher::LcmPublisher(const std::string& url, const std::string& prefix, LatencyWindow* latency, Recorder* record)
     : latency_(latency), record_(record), url_(url)

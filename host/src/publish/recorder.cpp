@@ -10,16 +10,12 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "dexmon/util/clock.hpp"
+
 namespace dexmon::publish {
 namespace {
-int64_t clock_us(clockid_t id)
-{
-    timespec ts;
-    clock_gettime(id, &ts);
-    return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-int64_t mono_now() { return clock_us(CLOCK_MONOTONIC); }
-int64_t wall_now() { return clock_us(CLOCK_REALTIME); }
+using util::mono_us;
+using util::realtime_us;
 
 // What lcm_eventlog_write_event puts in the file for one event: sync word, event number,
 // timestamp, channel length, data length, the channel, the data.
@@ -32,7 +28,7 @@ std::string numbered(const std::string& path, int k) { return path + "." + std::
 } // namespace
 
 Recorder::Recorder(const RecordOptions& opt, ClockUs mono, ClockUs wall)
-    : opt_(opt), mono_(mono ? mono : mono_now), wall_(wall ? wall : wall_now), buf_(new char[kBufferBytes])
+    : opt_(opt), mono_(mono ? mono : mono_us), wall_(wall ? wall : realtime_us), buf_(new char[kBufferBytes])
 {
     if (opt_.path.empty()) throw std::runtime_error("record: no path");
     if (opt_.rotate < 0) throw std::runtime_error("record.rotate: " + std::to_string(opt_.rotate) + " is negative");
