@@ -22,6 +22,7 @@
 #include "dexmon/can/clock_guard.hpp"
 #include "dexmon/util/clock.hpp"
 #include "dexmon/util/file_read.hpp"
+#include "dexmon/util/log_throttle.hpp"
 #include "dexmon/util/signals.hpp"
 #include "dexmon/util/spsc_ring.hpp"
 
@@ -364,15 +365,16 @@ private:
         return true;
     }
 
-    // What the guard found, on stderr: each step and gap, the first 20 timestamp faults and
-    // every 1000th after.
+    // What the guard found, on stderr: each step and gap, and the timestamp faults at most 20
+    // a second of log time (each line says how many so far).
     void report_guard()
     {
         ClockGuard::Event e;
         while (guard_.pop_event(e)) {
             const double s = double(e.jump_us) * 1e-6;
             if (e.kind == ClockGuard::Kind::FAULT) {
-                if (++faults_seen_ > 20 && faults_seen_ % 1000 != 0) continue;
+                ++faults_seen_;
+                if (!fault_log_.admit(log_time_us_)) continue;
                 std::fprintf(stderr,
                              "dexmond: %s:%lld: timestamp fault: its stamp is %+.6f s off the frames' time; taken at "
                              "the time of the frame before (%lld so far)\n",
@@ -407,6 +409,7 @@ private:
                 malformed("does not parse");
                 continue;
             }
+            log_time_us_ = f.rx_us;
             return true;
         }
         return false;
@@ -414,7 +417,7 @@ private:
     void malformed(const char* why)
     {
         ++malformed_;
-        if (malformed_ <= 20 || malformed_ % 1000 == 0)
+        if (malformed_log_.admit(log_time_us_))
             std::fprintf(stderr, "dexmond: %s:%lld: malformed line dropped (%s; %lld so far)\n", path_.c_str(),
                          line_no_, why, (long long)malformed_);
     }
@@ -429,6 +432,8 @@ private:
     int64_t malformed_ = 0;
     uint64_t text_bytes_ = 0; // bytes of text gzread has given
     int64_t read_errors_ = 0, faults_seen_ = 0;
+    int64_t log_time_us_ = 0; // the stamp of the last line that parsed: the throttles' clock
+    util::LogThrottle malformed_log_{20, 1000000}, fault_log_{20, 1000000};
     ClockGuard guard_;
     bool input_done_ = false;
     util::SpscRing ring_{size_t(256) << 10}; // ~40 batches, ~10 k frames ahead

@@ -19,6 +19,7 @@
 
 #include "dexmon/can/clock_guard.hpp"
 #include "dexmon/util/clock.hpp"
+#include "dexmon/util/log_throttle.hpp"
 #include "dexmon/state/bus_monitor.hpp"
 
 namespace dexmon::can {
@@ -124,13 +125,15 @@ private:
         stats_.frames_read += int64_t(k);
         ClockGuard::Event e;
         while (guard_.pop_event(e)) {
-            if (e.kind == ClockGuard::Kind::FAULT && guard_.faults() > 20 && guard_.faults() % 1000 != 0) continue;
-            std::fprintf(stderr, "dexmond: %s: frame %lld: %s %+.6f s%s\n", iface_.c_str(), (long long)e.where,
+            if (e.kind == ClockGuard::Kind::FAULT && !fault_log_.admit(last_rx_us_)) continue;
+            std::fprintf(stderr, "dexmond: %s: frame %lld: %s %+.6f s%s (%lld so far)\n", iface_.c_str(),
+                         (long long)e.where,
                          e.kind == ClockGuard::Kind::FAULT ? "timestamp fault: its kernel stamp is"
                                                            : "the kernel stamps from here on are",
                          double(e.jump_us) * 1e-6,
                          e.kind == ClockGuard::Kind::FAULT ? " off, taken at the time before"
-                                                           : " off the time before, taken as they are");
+                                                           : " off the time before, taken as they are",
+                         (long long)(e.kind == ClockGuard::Kind::FAULT ? guard_.faults() : guard_.steps()));
         }
         stats_.timestamp_faults = guard_.faults();
         stats_.clock_steps = steps_.steps() + guard_.steps();
@@ -361,13 +364,14 @@ private:
     int64_t backoff_us_ = kBackoffMinUs, retry_at_us_ = 0;
     int64_t last_rx_mono_us_ = 0, last_check_mono_us_ = 0;
     bool reported_down_ = false;
-    const char* lost_why_ = nullptr; // the link is lost: the socket's queue is read, then closed
-    bool backlog_ = false;           // the last recvmmsg filled its batch: more may be queued
-    int64_t last_rx_us_ = 0;         // newest rx time delivered (kernel stamp, corrected), us since epoch
-    int64_t drained_us_ = 0;         // wall time (corrected) the socket was last seen empty, us since epoch
-    RealtimeSteps steps_;            // steps of the system clock, bridged
-    ClockGuard guard_{false};        // between the kernel stamps and the core (steps: steps_'s)
-    int64_t pushed_ = 0;             // frames pushed into guard_ (its events name them by number)
+    const char* lost_why_ = nullptr;           // the link is lost: the socket's queue is read, then closed
+    bool backlog_ = false;                     // the last recvmmsg filled its batch: more may be queued
+    int64_t last_rx_us_ = 0;                   // newest rx time delivered (kernel stamp, corrected), us since epoch
+    util::LogThrottle fault_log_{20, 1000000}; // timestamp fault lines, by kernel stamp time
+    int64_t drained_us_ = 0;                   // wall time (corrected) the socket was last seen empty, us since epoch
+    RealtimeSteps steps_;                      // steps of the system clock, bridged
+    ClockGuard guard_{false};                  // between the kernel stamps and the core (steps: steps_'s)
+    int64_t pushed_ = 0;                       // frames pushed into guard_ (its events name them by number)
     mmsghdr msgs_[kBatch] = {};
     iovec iov_[kBatch] = {};
     can_frame frames_[kBatch] = {};

@@ -124,26 +124,29 @@ void Core::advance(int64_t now_us) noexcept
 }
 
 // One log line per change of grouping mode, at most one a second (a flapping bus is
-// summarised: the next line says how many changes it stands for).
-void Core::log_sync_mode(int64_t t) noexcept
+// summarised: the line says how many changes it stands for). On the alarm tick (changed
+// false) the changes held back are said once their second is over.
+void Core::log_sync_mode(int64_t t, bool changed) noexcept
 {
     const bool s = asm_.sync_present();
-    if (sync_logged_ && s == sync_state_ && mode_suppressed_ == 0) return;
-    const bool first = !sync_logged_;
-    if (!first && s != sync_state_) ++mode_suppressed_;
-    sync_logged_ = true;
-    sync_state_ = s;
-    if (first && s) return; // the normal start: nothing to say
-    if (!first && t - mode_log_us_ < 1000000) return;
+    int64_t changes = 0;
+    if (changed) {
+        if (sync_logged_ && s == sync_state_) return;
+        const bool first = !sync_logged_;
+        sync_logged_ = true;
+        sync_state_ = s;
+        if (first && s) return; // the normal start: nothing to say
+        if (!mode_log_.admit(t)) return;
+        changes = mode_log_.suppressed() + 1;
+    } else if ((changes = mode_log_.flush(t)) == 0) {
+        return;
+    }
     char text[160];
     int n = std::snprintf(text, sizeof text, "%s",
                           s ? "SYNC present: grouping sample sets by SYNC" : "no SYNC on the bus: grouping by arrival");
-    if (mode_suppressed_ > 1)
-        std::snprintf(text + n, sizeof text - size_t(n), " (%" PRId64 " mode changes in the last second)",
-                      mode_suppressed_);
+    if (changes > 1)
+        std::snprintf(text + n, sizeof text - size_t(n), " (%" PRId64 " mode changes in the last second)", changes);
     log_.event(t, text);
-    mode_log_us_ = t;
-    mode_suppressed_ = 0;
 }
 
 void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
@@ -268,7 +271,7 @@ void Core::alarm_tick(int64_t t) noexcept
     inputs_.interface_up = t >= src_.interface_changed_us ? src_.interface_up : !src_.interface_up;
     inputs_.e2e_errors_per_s = e2e_.tick(bus_.e2e_errors());
     alarms_.update(alarm::kOnTick, inputs_, t);
-    if (mode_suppressed_ && t - mode_log_us_ >= 1000000) log_sync_mode(t);
+    log_sync_mode(t, false);
     if (t - last_set_us_ >= kSnapshotUs && t - last_snapshot_us_ >= kSnapshotUs) {
         state::SampleSet snap;
         asm_.snapshot(t, snap);

@@ -111,14 +111,14 @@ void LcmPublisher::on_ack_raw(const lcm_recv_buf_t* rbuf, const char*, void* use
     auto* self = static_cast<LcmPublisher*>(user);
     const auto* p = static_cast<const uint8_t*>(rbuf->data);
     if (!ack_wire_ok(p, rbuf->data_size)) {
-        if (self->errors_++ < 10)
+        if (self->may_log())
             std::fprintf(stderr, "dexmond: malformed ALARM_ACK (%u bytes), dropped\n", rbuf->data_size);
         return;
     }
     dexmon_alarm_ack_t m;
     std::memset(&m, 0, sizeof m);
     if (dexmon_alarm_ack_t_decode(p, 0, int(rbuf->data_size), &m) < 0) {
-        if (self->errors_++ < 10) std::fprintf(stderr, "dexmond: ALARM_ACK of another type, dropped\n");
+        if (self->may_log()) std::fprintf(stderr, "dexmond: ALARM_ACK of another type, dropped\n");
         return; // the fingerprint is checked before anything is allocated
     }
     self->push_ack(m, rbuf->recv_utime);
@@ -128,7 +128,7 @@ void LcmPublisher::on_ack_raw(const lcm_recv_buf_t* rbuf, const char*, void* use
 void LcmPublisher::push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us)
 {
     if (ack_count_ == kAcks) {
-        std::fprintf(stderr, "dexmond: ALARM_ACK queue full, ack of code %d dropped\n", m.code);
+        if (may_log()) std::fprintf(stderr, "dexmond: ALARM_ACK queue full, ack of code %d dropped\n", m.code);
         return;
     }
     Ack& a = acks_[(ack_head_ + ack_count_) % kAcks];
@@ -295,10 +295,17 @@ void LcmPublisher::actuator(const dexmon_actuator_health_t& m)
     queue(ACTUATOR, m, dexmon_actuator_health_t_encode, 0);
 }
 
+// Either thread: one throttle for every error line of the publisher, by the wall clock.
+bool LcmPublisher::may_log()
+{
+    std::lock_guard<std::mutex> lock(log_mu_);
+    return log_.admit(realtime_us());
+}
+
 // Either thread: an encoder refused the message (longer than kMaxMessage); it is dropped.
 void LcmPublisher::too_large()
 {
-    if (errors_++ < 10) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
+    if (may_log()) std::fprintf(stderr, "dexmond: message larger than %zu bytes, dropped\n", kMaxMessage);
 }
 
 // Either thread: the caller inline, the publisher's thread from the ring.
@@ -307,7 +314,7 @@ void LcmPublisher::publish(Tag tag, const uint8_t* data, size_t size, int64_t tr
     const std::string& ch = ch_[tag];
     if (record_) record_->write(ch.c_str(), data, size);
     if (lcm_publish(lcm_, ch.c_str(), data, unsigned(size)) != 0) {
-        if (errors_++ < 10) std::fprintf(stderr, "dexmond: %s: lcm_publish failed\n", ch.c_str());
+        if (may_log()) std::fprintf(stderr, "dexmond: %s: lcm_publish failed\n", ch.c_str());
     } else if (latency_ && trigger_rx_us > 0) {
         latency_->add(double(realtime_us() - trigger_rx_us));
     }

@@ -18,6 +18,7 @@
 #include "dexmon/publish/sink.hpp"
 #include "dexmon/state/bus_monitor.hpp"
 #include "dexmon/state/sample_sets.hpp"
+#include "dexmon/util/log_throttle.hpp"
 
 namespace dexmon::daemon {
 
@@ -120,7 +121,7 @@ private:
     void alarm_tick(int64_t t) noexcept;
     void bus_inputs() noexcept;
     void alarm_changed(const alarm::Slot& s, int64_t t_us) noexcept override;
-    void log_sync_mode(int64_t t) noexcept;
+    void log_sync_mode(int64_t t, bool changed = true) noexcept;
     void node_inputs(int64_t t) noexcept;
     void apply_command(const command::Command& c, int64_t recv_us, int64_t apply_us) noexcept;
     void reject(command::Verdict v, const command::Command& c, size_t n, int64_t recv_us) noexcept;
@@ -163,7 +164,7 @@ private:
     int64_t last_set_us_ = 0, last_snapshot_us_ = 0;
     bool last_pub_valid_ = false, have_pub_ = false;
     bool sync_logged_ = false, sync_state_ = false;
-    int64_t mode_log_us_ = 0, mode_suppressed_ = 0;
+    util::LogThrottle mode_log_{1, 1000000}; // grouping-mode lines: one a second of data time
 };
 
 } // namespace dexmon::daemon

@@ -4,11 +4,13 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <thread>
 
 #include "dexmon/publish/recorder.hpp"
 #include "dexmon/publish/sink.hpp"
+#include "dexmon/util/log_throttle.hpp"
 #include "dexmon/util/spsc_ring.hpp"
 #include "dexmon_alarm_ack_t.h"
 
@@ -102,6 +104,7 @@ private:
     static void on_ack_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     static void on_command_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     void push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us);
+    bool may_log();
 
     static constexpr size_t kMaxMessage = 16384;
     util::SpscRing ring_{size_t(8) << 20};
@@ -119,8 +122,9 @@ private:
     std::string ch_[kChannels], ch_ack_, ch_cmd_; // changed by the caller only with the ring empty
     int wake_fd_ = -1;                            // eventfd: the caller wakes a sleeping publisher
     std::atomic<bool> sleeping_{false}, stop_{false};
-    std::atomic<int64_t> errors_{0};
-    static constexpr int kAcks = 32; // the caller's thread only (poll_incoming, pop_ack)
+    std::mutex log_mu_;
+    util::LogThrottle log_{10, 1000000}; // error lines: at most 10 a second
+    static constexpr int kAcks = 32;     // the caller's thread only (poll_incoming, pop_ack)
     Ack acks_[kAcks];
     int ack_head_ = 0, ack_count_ = 0;
     static constexpr int kCommands = 16; // the caller's thread only, like the acks
