@@ -199,6 +199,19 @@ static inline uint8_t dxm_counter_next(uint8_t counter)
     return (uint8_t)(counter >= DXM_COUNTER_MAX ? 0u : counter + 1u);
 }
 
+/* SYNC counter arithmetic: the counter runs 1..240 and wraps to 1 (CiA 301).
+ * dxm_sync_next(239) = 240, dxm_sync_next(240) = 1;
+ * dxm_sync_steps(240, 1) = 1, dxm_sync_steps(5, 5) = 0, dxm_sync_steps(1, 240) = 239. */
+static inline uint8_t dxm_sync_next(uint8_t counter)
+{
+    return (uint8_t)(counter >= DXM_SYNC_COUNTER_MAX ? 1u : counter + 1u);
+}
+/* SYNC periods from counter `from` to counter `to` (both 1..240), 0..239: (to - from) mod 240. */
+static inline unsigned dxm_sync_steps(unsigned from, unsigned to)
+{
+    return (to + DXM_SYNC_COUNTER_MAX - from) % DXM_SYNC_COUNTER_MAX;
+}
+
 #ifdef __cplusplus
 }
 #endif

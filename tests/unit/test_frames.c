@@ -393,6 +393,28 @@ static void test_frames_set_counter_and_seal(void **state)
     }
 }
 
+/* The SYNC counter's arithmetic against a counter walked one period at a time: the next
+ * counter, and the periods between any two counters of a walk of up to two whole turns. */
+static void test_frames_sync_counter_arithmetic(void **state)
+{
+    (void)state;
+    static const struct {
+        unsigned from, to, steps;
+    } rows[] = {{1, 2, 1}, {239, 240, 1}, {240, 1, 1}, {5, 5, 0}, {1, 240, 239}, {240, 239, 239}, {200, 10, 50}};
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++)
+        assert_int_equal(dxm_sync_steps(rows[i].from, rows[i].to), rows[i].steps);
+    assert_int_equal(dxm_sync_next(239), 240);
+    assert_int_equal(dxm_sync_next(240), 1);
+    for (unsigned from = 1; from <= DXM_SYNC_COUNTER_MAX; from++) {
+        uint8_t c = (uint8_t)from;
+        for (unsigned n = 0; n < 2 * DXM_SYNC_COUNTER_MAX; n++) {
+            assert_int_equal(dxm_sync_steps(from, c), n % DXM_SYNC_COUNTER_MAX);
+            assert_true(c >= 1 && c <= DXM_SYNC_COUNTER_MAX);
+            c = dxm_sync_next(c);
+        }
+    }
+}
+
 static void test_frames_unit_helpers(void **state)
 {
     (void)state;
@@ -448,6 +470,7 @@ int main(void)
         cmocka_unit_test(test_frames_pack_unpack_errors),
         cmocka_unit_test(test_frames_classify),
         cmocka_unit_test(test_frames_set_counter_and_seal),
+        cmocka_unit_test(test_frames_sync_counter_arithmetic),
         cmocka_unit_test(test_frames_unit_helpers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,6 +1,8 @@
 // The clock guard of the CAN sources (clock_guard.hpp): timestamp faults, clock steps, gaps.
 #include "dexmon/can/clock_guard.hpp"
 
+#include "dxm_frames.h"
+
 #include <algorithm>
 
 namespace dexmon::can {
@@ -12,7 +14,7 @@ bool near(int64_t a, int64_t b) noexcept { return a - b <= ClockGuard::kMaxJumpU
 int sync_counter(const Frame& f) noexcept
 {
     if (f.is_error || f.is_extended || f.id != ClockGuard::kSyncId || f.dlc < 1) return -1;
-    return f.data[0] >= 1 && f.data[0] <= 240 ? f.data[0] : -1;
+    return f.data[0] >= 1 && f.data[0] <= DXM_SYNC_COUNTER_MAX ? f.data[0] : -1;
 }
 
 } // namespace
@@ -173,7 +175,8 @@ void ClockGuard::decide(bool at_end) noexcept
     if (c1 > ref_us_ || !bridge_steps_) { // forward: a step only if the bus ran on through it
         if (bridge_steps_ && k < 0 && last_sync_counter_ >= 0 && int(n_held_) < kHold && !at_end)
             return; // wait for a SYNC
-        if (!bridge_steps_ || k < 0 || last_sync_counter_ < 0 || counter != last_sync_counter_ % 240 + 1) {
+        if (!bridge_steps_ || k < 0 || last_sync_counter_ < 0 ||
+            counter != dxm_sync_next(uint8_t(last_sync_counter_))) {
             ++gaps_;
             event(Kind::GAP, first.where, c1 - ref_us_);
             release_held(0);
@@ -187,7 +190,9 @@ void ClockGuard::decide(bool at_end) noexcept
     int64_t delta = c1 - (ref_us_ + last_gap_us_);
     const int64_t period = sync_period_us();
     if (counter > 0 && last_sync_counter_ > 0 && period > 0 && n_sync_ > 0) {
-        const int periods = ((counter - last_sync_counter_ - 1) % 240 + 240) % 240 + 1;
+        // the same counter again: a whole turn of the counter
+        const int steps = int(dxm_sync_steps(unsigned(last_sync_counter_), unsigned(counter)));
+        const int periods = steps == 0 ? int(DXM_SYNC_COUNTER_MAX) : steps;
         const int64_t last_sync = sync_us_[(n_sync_ - 1) % sync_us_.size()];
         const int64_t d = (at(n_ready_ + size_t(k)).f.rx_us - offset_us_) - (last_sync + periods * period);
         if (c1 - d >= ref_us_ && c1 - d - ref_us_ <= kMaxJumpUs) delta = d;

@@ -114,8 +114,7 @@ Event BusMonitor::on_frame(const can::Frame& f) noexcept
         } else if (last_sync_ == 0) {
             ev.verdict = DXM_E2E_OK;
         } else {
-            int c = ev.sync.counter, l = last_sync_;
-            int delta = ((c - l) % 240 + 240) % 240;
+            const int delta = int(dxm_sync_steps(last_sync_, ev.sync.counter));
             if (delta == 0)
                 ev.verdict = DXM_E2E_REPEATED;
             else if (delta == 1)

@@ -112,7 +112,7 @@ int64_t SampleAssembler::sync_dt_us(int32_t prev_counter, int32_t counter, int64
     const int64_t wrap = DXM_SYNC_COUNTER_MAX, period = p_.sync_period_us;
     // the usual case, the next SYNC less than half a wrap after: one period, no division
     if (counter == prev_counter + 1 && rx_dt_us < wrap / 2 * period) return period;
-    const int64_t steps = ((counter - prev_counter) % wrap + wrap) % wrap;
+    const int64_t steps = dxm_sync_steps(unsigned(prev_counter), unsigned(counter));
     const int64_t by_rx = (rx_dt_us + period / 2) / period; // periods by the receive times
     const int64_t n = steps + wrap * ((by_rx - steps + wrap / 2) / wrap);
     return n > 0 ? n * period : rx_dt_us;
