@@ -7,7 +7,7 @@
 //   [0] flags: bit0 raw id (else a protocol id picked by byte 1), bit1 seal (recompute the
 //       CRC of an 8-byte frame, so the E2E rules past the CRC are reached), bit2 error frame,
 //       bit3 extended id (ignored for error frames)
-//   [1] [2] id: protocol id kProtocolIds[b1 % 21], or raw (b2 << 8 | b1) & 0x7FF,
+//   [1] [2] id: protocol id dxm_protocol_ids[b1 % 21], or raw (b2 << 8 | b1) & 0x7FF,
 //       or for error frames the class bits (b2 << 8 | b1) & CAN_ERR_MASK
 //   [3] dlc: low 4 bits, 0..15 (> 8 only reaches the codecs; BusMonitor gets min(dlc, 8))
 //   [4..11] data (bytes past the dlc are zeroed, as every FrameSource delivers them)
@@ -29,10 +29,8 @@ namespace {
 
 using dexmon::state::BusMonitor;
 using dexmon::state::IdCounts;
-using dexmon::state::kNodeIds;
 using dexmon::state::kNumIds;
 using dexmon::state::kNumNodes;
-using dexmon::state::kProtocolIds;
 
 constexpr size_t kRecordBytes = 14;
 constexpr int64_t kNodeLostUs = 3000000;
@@ -289,7 +287,7 @@ struct RefMonitor {
 int ref_slot(uint16_t id)
 {
     for (int i = 0; i < kNumIds; ++i)
-        if (kProtocolIds[size_t(i)] == id) return i;
+        if (dxm_protocol_ids[i] == id) return i;
     return -1;
 }
 
@@ -326,7 +324,7 @@ void check_monitor(BusMonitor& bm, RefMonitor& ref, const dexmon::can::Frame& f)
     FUZZ_CHECK(bm.bus_state() != dexmon::state::BusState::UNKNOWN && bm.bus_state() != dexmon::state::BusState::BUS_OFF,
                "a data frame leaves bus state %d", int(bm.bus_state()));
     const int slot = f.is_extended ? -1 : ref_slot(uint16_t(f.id));
-    FUZZ_CHECK(dexmon::state::id_slot(uint16_t(f.id)) == ref_slot(uint16_t(f.id)), "id_slot(0x%X)", f.id);
+    FUZZ_CHECK(dxm_id_slot(uint16_t(f.id)) == ref_slot(uint16_t(f.id)), "dxm_id_slot(0x%X)", f.id);
     if (slot < 0) {
         ++ref.unknown;
         return;
@@ -393,7 +391,7 @@ void check_monitor_totals(const BusMonitor& bm, const RefMonitor& ref, int64_t n
         const IdCounts& b = ref.counts[size_t(s)];
         FUZZ_CHECK(a.ok == b.ok && a.ok_some_lost == b.ok_some_lost && a.lost == b.lost && a.repeated == b.repeated &&
                        a.wrong_crc == b.wrong_crc && a.invalid == b.invalid,
-                   "counts of id 0x%03X", kProtocolIds[size_t(s)]);
+                   "counts of id 0x%03X", dxm_protocol_ids[s]);
         judged += a.ok + a.ok_some_lost + a.dropped();
         e2e_errors += a.dropped() + a.lost;
     }
@@ -401,15 +399,15 @@ void check_monitor_totals(const BusMonitor& bm, const RefMonitor& ref, int64_t n
                (long long)judged);
     FUZZ_CHECK(bm.e2e_errors() == e2e_errors, "e2e_errors");
     for (int n = 0; n < kNumNodes; ++n) {
-        FUZZ_CHECK(bm.node_nmt_state(n) == ref.nmt[size_t(n)], "nmt of node %u", kNodeIds[size_t(n)]);
+        FUZZ_CHECK(bm.node_nmt_state(n) == ref.nmt[size_t(n)], "nmt of node %u", dxm_node_ids[n]);
         const int64_t at = (ref.hb_seen[size_t(n)] ? ref.last_hb_us[size_t(n)]
                             : ref.heard[size_t(n)] ? ref.first_us[size_t(n)]
                                                    : ref.start_us) +
                            kNodeLostUs;
-        FUZZ_CHECK(bm.node_lost_at_us(n) == at, "node_lost_at of node %u", kNodeIds[size_t(n)]);
-        FUZZ_CHECK(bm.node_heard(n) == ref.heard[size_t(n)], "node_heard of node %u", kNodeIds[size_t(n)]);
+        FUZZ_CHECK(bm.node_lost_at_us(n) == at, "node_lost_at of node %u", dxm_node_ids[n]);
+        FUZZ_CHECK(bm.node_heard(n) == ref.heard[size_t(n)], "node_heard of node %u", dxm_node_ids[n]);
         FUZZ_CHECK(bm.node_lost(n, now_us) == (ref.started && ref.heard[size_t(n)] && now_us > at),
-                   "node_lost of node %u", kNodeIds[size_t(n)]);
+                   "node_lost of node %u", dxm_node_ids[n]);
     }
 }
 
@@ -432,7 +430,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         const uint8_t* r = data + off;
         const bool raw_id = r[0] & 1, seal = r[0] & 2, is_error = r[0] & 4, is_ext = (r[0] & 8) && !is_error;
         dxm_frame_t df{};
-        df.id = raw_id ? uint16_t((r[2] << 8 | r[1]) & 0x7FF) : kProtocolIds[r[1] % kNumIds];
+        df.id = raw_id ? uint16_t((r[2] << 8 | r[1]) & 0x7FF) : dxm_protocol_ids[r[1] % kNumIds];
         df.dlc = r[3] & 0x0F;
         std::memcpy(df.data, r + 4, df.dlc < 8 ? df.dlc : 8);
         if (seal && df.dlc == 8) {

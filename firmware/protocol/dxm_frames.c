@@ -26,6 +26,32 @@ dxm_class_t dxm_classify(uint16_t id)
     return c;
 }
 
+const uint16_t dxm_protocol_ids[DXM_NUM_IDS] = {0x080, 0x181, 0x182, 0x183, 0x184, 0x185, 0x186,
+                                                0x281, 0x282, 0x283, 0x284, 0x285, 0x286, 0x190,
+                                                0x701, 0x702, 0x703, 0x704, 0x705, 0x706, 0x710};
+const uint8_t dxm_node_ids[DXM_NUM_NODES] = {1, 2, 3, 4, 5, 6, DXM_NODE_PRESSURE};
+
+int dxm_id_slot(uint32_t id)
+{
+    if (id == DXM_ID_SYNC) return 0;
+    if (id > DXM_ID_JOINT_STATE_BASE && id <= DXM_ID_JOINT_STATE_BASE + DXM_NUM_JOINTS)
+        return (int)(id - DXM_ID_JOINT_STATE_BASE);
+    if (id > DXM_ID_JOINT_MOTOR_BASE && id <= DXM_ID_JOINT_MOTOR_BASE + DXM_NUM_JOINTS)
+        return (int)(DXM_NUM_JOINTS + id - DXM_ID_JOINT_MOTOR_BASE);
+    if (id == DXM_ID_PRESSURE) return (int)(2 * DXM_NUM_JOINTS + 1);
+    if (id > DXM_ID_HEARTBEAT_BASE && id <= DXM_ID_HEARTBEAT_BASE + DXM_NUM_JOINTS)
+        return (int)(2 * DXM_NUM_JOINTS + 1 + id - DXM_ID_HEARTBEAT_BASE);
+    if (id == DXM_ID_HEARTBEAT_BASE + DXM_NODE_PRESSURE) return (int)(DXM_NUM_IDS - 1);
+    return -1;
+}
+
+int dxm_node_slot(uint8_t node)
+{
+    if (node >= 1 && node <= DXM_NUM_JOINTS) return node - 1;
+    if (node == DXM_NODE_PRESSURE) return (int)DXM_NUM_JOINTS;
+    return -1;
+}
+
 uint8_t dxm_kind_dlc(dxm_kind_t kind)
 {
     switch (kind) {

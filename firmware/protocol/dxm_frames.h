@@ -91,6 +91,17 @@ typedef struct {
 
 /* What an id is: 0x183 -> {JOINT_STATE, 3}; 0x710 -> {HEARTBEAT, 16}; 0x707 -> UNKNOWN. */
 dxm_class_t dxm_classify(uint16_t id);
+/* The protocol's ids in the order a monitor counts them (monitor_status_t.can_id[]): SYNC,
+ * JOINT_STATE 1..6, JOINT_MOTOR 1..6, PRESSURE, HEARTBEAT of nodes 1..6 and 16; and its nodes,
+ * joints 1..6 then the pressure node. dxm_id_slot(0x190) = 13, dxm_node_slot(16) = 6; -1 for
+ * an id or node outside the protocol. */
+#define DXM_NUM_IDS 21u
+#define DXM_NUM_NODES 7u
+extern const uint16_t dxm_protocol_ids[DXM_NUM_IDS];
+extern const uint8_t dxm_node_ids[DXM_NUM_NODES];
+int dxm_id_slot(uint32_t id);
+int dxm_node_slot(uint8_t node);
+
 /* DLC of a kind (8, 1, ...); 0 for UNKNOWN. */
 uint8_t dxm_kind_dlc(dxm_kind_t kind);
 /* True for JOINT_STATE, JOINT_MOTOR and PRESSURE (counter + CRC). */

@@ -355,7 +355,17 @@ static void test_frames_classify(void **state)
         assert_int_equal(c.index, cases[i].index);
         assert_int_equal(dxm_kind_dlc(c.kind), cases[i].dlc);
         assert_int_equal(dxm_kind_protected(c.kind), cases[i].dlc == 8);
+        /* an id is in the monitor's list exactly when it is classified, at its own slot */
+        const int slot = dxm_id_slot(cases[i].id);
+        assert_int_equal(slot >= 0, c.kind != DXM_KIND_UNKNOWN);
+        if (slot >= 0) assert_int_equal(dxm_protocol_ids[slot], cases[i].id);
     }
+    for (unsigned s = 0; s < DXM_NUM_IDS; s++) assert_int_equal(dxm_id_slot(dxm_protocol_ids[s]), (int)s);
+    for (unsigned n = 0; n < DXM_NUM_NODES; n++) assert_int_equal(dxm_node_slot(dxm_node_ids[n]), (int)n);
+    assert_int_equal(dxm_node_slot(0), -1);
+    assert_int_equal(dxm_node_slot(7), -1);
+    assert_int_equal(dxm_node_slot(17), -1);
+    assert_int_equal(dxm_id_slot(0x181u | 0x80000000u), -1);
 }
 
 static void test_frames_set_counter_and_seal(void **state)

@@ -268,7 +268,7 @@ void test_sample_sets_timeouts(void** state)
     assert_true(h.as.joint_stale(0, T0 + 6001));
     assert_false(h.as.pressure_stale(T0 + 100000));
     assert_true(h.as.pressure_stale(T0 + 100001));
-    int n3 = node_slot(3), n16 = node_slot(16);
+    int n3 = dxm_node_slot(3), n16 = dxm_node_slot(16);
     assert_false(h.mon.node_lost(n3, T0 + 3000000));
     assert_true(h.mon.node_lost(n3, T0 + 3000001));
     assert_true(h.mon.node_lost_at_us(n16) == T0 + 3000000); // never seen: from the start
@@ -456,7 +456,7 @@ void test_sample_sets_e2e_counts(void** state)
     feed(e);
 
     const auto& c = mon.counts();
-    const IdCounts& j1 = c[size_t(id_slot(0x181))];
+    const IdCounts& j1 = c[size_t(dxm_id_slot(0x181))];
     // 98 sent (100 - 2 dropped) + 1 repeat = 99 frames judged:
     // WRONG_CRC 1 (k=10), INVALID 1 (k=40), REPEATED 1 (k=30 again),
     // OK_SOME_LOST: k=11 (10 never accepted: lost 1), k=22 (20, 21: lost 2), k=41 (40: lost 1)
@@ -466,7 +466,7 @@ void test_sample_sets_e2e_counts(void** state)
     assert_int_equal(j1.ok_some_lost, 3);
     assert_int_equal(j1.lost, 4);
     assert_int_equal(j1.ok, 99 - 1 - 1 - 1 - 3);
-    const IdCounts& p = c[size_t(id_slot(0x190))];
+    const IdCounts& p = c[size_t(dxm_id_slot(0x190))];
     assert_int_equal(p.invalid, 1);
     assert_int_equal(p.ok_some_lost, 1); // the frame after the DLC-7 one (its counter skipped)
     assert_int_equal(p.lost, 1);
@@ -478,7 +478,7 @@ void test_sample_sets_e2e_counts(void** state)
     assert_int_equal(s.lost, 1);
     assert_int_equal(s.repeated, 1);
     assert_int_equal(s.invalid, 1);
-    const IdCounts& hb = c[size_t(id_slot(0x705))];
+    const IdCounts& hb = c[size_t(dxm_id_slot(0x705))];
     assert_int_equal(hb.ok, 3);
     assert_int_equal(hb.invalid, 1);
     assert_int_equal(mon.frames_unknown_id(), 1);
@@ -488,7 +488,7 @@ void test_sample_sets_e2e_counts(void** state)
     // E2E_ERRORS counts every drop and every inferred loss
     assert_int_equal(mon.e2e_errors(), (1 + 1 + 1 + 4) + (1 + 1) + (1 + 1 + 1) + 1); // + the bad HEARTBEAT
     // other ids untouched
-    assert_int_equal(c[size_t(id_slot(0x186))].ok, 0);
+    assert_int_equal(c[size_t(dxm_id_slot(0x186))].ok, 0);
 }
 
 } // namespace

@@ -48,7 +48,7 @@ double rule_pressure(const Inputs& in, int, const std::array<double, 2>&)
 double rule_input_stale(const Inputs& in, int i, const std::array<double, 2>&)
 {
     if (in.node_awaited[size_t(i)]) return kNaN;
-    return state(i < kInputJoints ? in.joint_stale[size_t(i)] : in.pressure_stale);
+    return state(i < kJoints ? in.joint_stale[size_t(i)] : in.pressure_stale);
 }
 
 double rule_node_lost(const Inputs& in, int i, const std::array<double, 2>&)

@@ -20,7 +20,8 @@
 #include "dexmon/can/clock_guard.hpp"
 #include "dexmon/util/clock.hpp"
 #include "dexmon/util/log_throttle.hpp"
-#include "dexmon/state/bus_monitor.hpp"
+
+#include "dxm_frames.h"
 
 namespace dexmon::can {
 namespace {
@@ -262,9 +263,9 @@ private:
             std::fprintf(stderr, "dexmond: %s: socket(PF_CAN): %s\n", iface_.c_str(), std::strerror(errno));
             return false;
         }
-        can_filter flt[state::kNumIds];
-        for (int i = 0; i < state::kNumIds; ++i) {
-            flt[i].can_id = state::kProtocolIds[size_t(i)];
+        can_filter flt[DXM_NUM_IDS];
+        for (unsigned i = 0; i < DXM_NUM_IDS; ++i) {
+            flt[i].can_id = dxm_protocol_ids[i];
             flt[i].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
         }
         can_err_mask_t err = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED;
@@ -301,7 +302,7 @@ private:
         backlog_ = false;
         if (first)
             std::fprintf(stderr, "dexmond: %s: listening (listen-only, %d ids filtered)\n", iface_.c_str(),
-                         state::kNumIds);
+                         DXM_NUM_IDS);
         return true;
     }
 

@@ -56,7 +56,7 @@ void Messages::wire_status()
 {
     st_.source = source_;
     st_.num_ids = state::kNumIds;
-    for (int i = 0; i < state::kNumIds; ++i) sta_.can_id[i] = int16_t(state::kProtocolIds[size_t(i)]);
+    for (int i = 0; i < state::kNumIds; ++i) sta_.can_id[i] = int16_t(dxm_protocol_ids[i]);
     st_.can_id = sta_.can_id;
     st_.frames_ok = sta_.ok;
     st_.frames_ok_some_lost = sta_.ok_some_lost;
@@ -65,7 +65,7 @@ void Messages::wire_status()
     st_.frames_wrong_crc = sta_.wrong_crc;
     st_.frames_invalid = sta_.invalid;
     st_.num_nodes = state::kNumNodes;
-    for (int n = 0; n < state::kNumNodes; ++n) sta_.node_id[n] = int8_t(state::kNodeIds[size_t(n)]);
+    for (int n = 0; n < state::kNumNodes; ++n) sta_.node_id[n] = int8_t(dxm_node_ids[n]);
     st_.node_id = sta_.node_id;
     st_.node_nmt_state = sta_.nmt;
     st_.node_lost = sta_.lost_flag;

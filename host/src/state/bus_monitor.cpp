@@ -5,29 +5,6 @@
 
 namespace dexmon::state {
 
-const std::array<uint16_t, kNumIds> kProtocolIds = {0x080, 0x181, 0x182, 0x183, 0x184, 0x185, 0x186,
-                                                    0x281, 0x282, 0x283, 0x284, 0x285, 0x286, 0x190,
-                                                    0x701, 0x702, 0x703, 0x704, 0x705, 0x706, 0x710};
-const std::array<uint8_t, kNumNodes> kNodeIds = {1, 2, 3, 4, 5, 6, 16};
-
-int id_slot(uint16_t id) noexcept
-{
-    if (id == 0x080) return 0;
-    if (id >= 0x181 && id <= 0x186) return 1 + (id - 0x181);
-    if (id >= 0x281 && id <= 0x286) return 7 + (id - 0x281);
-    if (id == 0x190) return 13;
-    if (id >= 0x701 && id <= 0x706) return 14 + (id - 0x701);
-    if (id == 0x710) return 20;
-    return -1;
-}
-
-int node_slot(uint8_t node) noexcept
-{
-    if (node >= 1 && node <= 6) return node - 1;
-    if (node == 16) return 6;
-    return -1;
-}
-
 void BusMonitor::reset_nodes()
 {
     nmt_.fill(-1);
@@ -95,7 +72,7 @@ Event BusMonitor::on_frame(const can::Frame& f) noexcept
         return ev;
     }
     if (bus_state_ == BusState::UNKNOWN || bus_state_ == BusState::BUS_OFF) bus_state_ = BusState::ERROR_ACTIVE;
-    int slot = f.is_extended ? -1 : id_slot(uint16_t(f.id));
+    int slot = f.is_extended ? -1 : dxm_id_slot(uint16_t(f.id));
     if (slot < 0) {
         ++unknown_;
         return ev;
@@ -132,7 +109,7 @@ Event BusMonitor::on_frame(const can::Frame& f) noexcept
                          ? DXM_E2E_OK
                          : DXM_E2E_INVALID;
         if (ev.verdict == DXM_E2E_OK) {
-            int n = node_slot(ev.index);
+            int n = dxm_node_slot(ev.index);
             if (n >= 0) {
                 hb_seen_[n] = true;
                 last_hb_us_[n] = f.rx_us;
@@ -154,7 +131,7 @@ Event BusMonitor::on_frame(const can::Frame& f) noexcept
     ev.accepted = dxm_e2e_accepted(ev.verdict);
     count(counts_[slot], ev.verdict, ev.lost);
     if (ev.accepted && cls.kind != DXM_KIND_SYNC)
-        heard(cls.kind == DXM_KIND_PRESSURE ? 6 : node_slot(ev.index), f.rx_us);
+        heard(cls.kind == DXM_KIND_PRESSURE ? 6 : dxm_node_slot(ev.index), f.rx_us);
     return ev;
 }
 

@@ -4,16 +4,17 @@
 #include <array>
 #include <cstdint>
 
+#include "dexmon/model/joints.hpp"
+
 namespace dexmon::alarm {
 
-constexpr int kInputJoints = 6; // joints 1..6
-constexpr int kInputNodes = 7;  // nodes 1..6 and the pressure node 16, in that order
+constexpr int kInputNodes = kJoints + 1; // the joints' nodes 1..6 and the pressure node 16, in that order
 
 struct Inputs {
     // The sample set (rows clocked kOnSet); meaningful only while set_valid.
     bool set_valid = false;
     double i_mean_m = 0;
-    std::array<double, kInputJoints> torque_fraction{}; // tau_mod / tau_mod_dry (0 when dry is 0)
+    std::array<double, kJoints> torque_fraction{}; // tau_mod / tau_mod_dry (0 when dry is 0)
     double manipulability_m3 = 0;
     double condition_number = 0;
     bool pressure_ok = false; // the set's pressure is seen, fresh and unfaulted
@@ -21,11 +22,11 @@ struct Inputs {
     // The measured viscous drag (estimate/viscous.hpp), as of the set.
     bool viscosity_confident = false;
     double viscosity_ratio = 1; // measured / table
-    std::array<bool, kInputJoints> friction_identified{};
-    std::array<double, kInputJoints> friction_factor{}; // measured / configured seal friction
+    std::array<bool, kJoints> friction_identified{};
+    std::array<double, kJoints> friction_factor{}; // measured / configured seal friction
 
     // The bus at the tick (rows clocked kOnTick / kOnBusChange).
-    std::array<bool, kInputJoints> joint_stale{};
+    std::array<bool, kJoints> joint_stale{};
     bool pressure_stale = false;
     std::array<bool, kInputNodes> node_lost{};
     // No accepted frame from the node since start: its alarms are unavailable (CiA 301: a

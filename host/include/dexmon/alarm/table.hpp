@@ -40,7 +40,8 @@ struct Instances {
 inline constexpr Instances kSingle{1, {{-1}}};
 inline constexpr Instances kEachJoint{6, {{1, 2, 3, 4, 5, 6}}, true};
 inline constexpr Instances kEachNode{7, {{1, 2, 3, 4, 5, 6, 16}}, true}; // joints 1..6, pressure node 16
-inline constexpr Instances kTwoLevels{2, {{1, 2}}};                      // 1 warning, 2 critical
+static_assert(kEachJoint.n == kJoints && kEachNode.n == kInputNodes, "one instance per joint, per node");
+inline constexpr Instances kTwoLevels{2, {{1, 2}}}; // 1 warning, 2 critical
 
 // A numeric field of the row's YAML section, its unit in its name: the value must lie in
 // [min, max] (min excluded when min_open) and, when `below` names another field of the

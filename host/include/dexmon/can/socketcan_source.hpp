@@ -10,7 +10,7 @@ namespace dexmon::can {
 
 // Socket setup (the order socketcan_source.cpp applies it):
 //   socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW)
-//   CAN_RAW_FILTER       one exact filter per protocol id (state/bus_monitor.hpp kProtocolIds),
+//   CAN_RAW_FILTER       one exact filter per protocol id (dxm_frames.h dxm_protocol_ids),
 //                        mask CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG: no RTR, no 29-bit
 //   CAN_RAW_ERR_FILTER   CAN_ERR_BUSOFF | CAN_ERR_CRTL (error-warning/passive, controller
 //                        overflow) | CAN_ERR_RESTARTED

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "dexmon/model/joints.hpp"
+
 // The configuration the programs read when none is given: the shipped YAML, by absolute path
 // (the build passes -DDEXMON_CONFIG_DEFAULT, host/build.mk), else relative to the checkout.
 #ifndef DEXMON_CONFIG_DEFAULT
@@ -25,11 +27,9 @@
 
 namespace dexmon {
 
-constexpr int kJoints = 6;
 constexpr int kMaxQuadraturePoints = 16;
 constexpr int kMaxDecimation = 1000000;
 constexpr int kMaxRotate = 1000; // record.rotate: the most files PATH.0 .. PATH.N-1 kept
-using Arr6 = std::array<double, kJoints>;
 
 // Every configuration, URDF or command-line input error. what() names the file, the
 // field path (and the line where yaml-cpp knows it) and what is wrong.

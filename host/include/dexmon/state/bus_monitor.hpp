@@ -4,21 +4,20 @@
 #include <array>
 #include <cstdint>
 
+#include "dexmon/alarm/inputs.hpp"
 #include "dexmon/can/frame_source.hpp"
+#include "dexmon/model/joints.hpp"
 #include "dxm_e2e.h"
 #include "dxm_frames.h"
 
 namespace dexmon::state {
 
-// The protocol's ids, in this order (monitor_status_t.can_id[]): SYNC 0x080,
-// JOINT_STATE 0x181..0x186, JOINT_MOTOR 0x281..0x286, PRESSURE 0x190,
-// HEARTBEAT 0x701..0x706 and 0x710.
-constexpr int kNumIds = 21;
-constexpr int kNumNodes = 7; // joints 1..6, pressure node 16
-extern const std::array<uint16_t, kNumIds> kProtocolIds;
-extern const std::array<uint8_t, kNumNodes> kNodeIds;
-int id_slot(uint16_t can_id) noexcept;   // index into kProtocolIds, or -1
-int node_slot(uint8_t node_id) noexcept; // index into kNodeIds, or -1
+// The protocol's ids and nodes, counted in the order of dxm_protocol_ids and dxm_node_ids
+// (dxm_frames.h: dxm_id_slot, dxm_node_slot); the alarm inputs' per-node arrays follow it.
+constexpr int kNumIds = int(DXM_NUM_IDS);
+constexpr int kNumNodes = int(DXM_NUM_NODES);
+static_assert(kNumNodes == alarm::kInputNodes && int(DXM_NUM_JOINTS) == kJoints,
+              "the protocol's nodes and joints are the alarm inputs' and the model's");
 
 struct IdCounts {
     int64_t ok = 0, ok_some_lost = 0, lost = 0, repeated = 0, wrong_crc = 0, invalid = 0;
