@@ -43,7 +43,7 @@ struct RefClass {
     uint8_t index;
 };
 
-// PROTOCOL.md ids: SYNC 0x080, JOINT_STATE 0x181..6, JOINT_MOTOR 0x281..6, PRESSURE 0x190,
+// doc/PROTOCOL.md ids: SYNC 0x080, JOINT_STATE 0x181..6, JOINT_MOTOR 0x281..6, PRESSURE 0x190,
 // HEARTBEAT 0x701..6 and 0x710.
 RefClass ref_classify(uint16_t id)
 {

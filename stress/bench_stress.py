@@ -230,7 +230,7 @@ def main():
              f"(2 cores shared with builds: wall-time figures are inflated; CPU-time ones are the steady ones).",
              "", table, "",
              f"Python pipeline checked: its I_mean equals `dexmon eval` on the same inputs at 5 sets of the 0.01 MPa "
-             f"rest (2-10 s) to {rel:.1e} relative; median I_mean there {i_med:.4f} m (MODEL.md §7: 0.482 m). "
+             f"rest (2-10 s) to {rel:.1e} relative; median I_mean there {i_med:.4f} m (doc/MODEL.md §7: 0.482 m). "
              f"dexmond: median of {a.repeat} replays (process CPU and wall time, start-up included), LCM "
              f"`{a.lcm_url}`; Python pipeline timed from its first frame read (imports excluded); cantools as a "
              f"process. Latency: dexmond's STATUS `latency_p50_us`/`latency_p99_us` (kernel rx timestamp -> "

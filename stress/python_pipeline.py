@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What a user might write instead of dexmond: a candump log read with python-can, frames
 decoded with cantools against the project's DBC, and per SYNC sample set the dynamic dexterity
-I_mean of shared/design/MODEL.md computed with pinocchio (crba, joint Jacobians, rnea) and
+I_mean of doc/MODEL.md computed with pinocchio (crba, joint Jacobians, rnea) and
 numpy, from the same URDF and YAML. `make bench` times it against `dexmond --replay --fast`.
 
 It does the model work dexmond does per set (M, J_v, J̇_v q̇ and the centre a_0 with N q̇ + f + g
@@ -39,7 +39,7 @@ def cross(a, b):
 
 
 class Model:
-    """MODEL.md on a pinocchio model of the URDF; evaluate() -> I_mean and friends."""
+    """doc/MODEL.md on a pinocchio model of the URDF; evaluate() -> I_mean and friends."""
 
     def __init__(self, config_path):
         cfg = yaml.safe_load(open(config_path))
@@ -80,7 +80,7 @@ class Model:
 
     def mu(self, p_pa):
         """Dynamic viscosity: ln-linear in p between the table points, clamped below, last segment
-        extended above (MODEL.md §4)."""
+        extended above (doc/MODEL.md §4)."""
         if self.oil_rho == 0 or len(self.oil_p_pa) == 1:
             return self.oil_rho * math.exp(self.oil_ln_nu[0]) * 1e-6 if self.oil_rho else 0.0
         p = max(p_pa, self.oil_p_pa[0])
@@ -113,7 +113,7 @@ class Model:
         J = np.array([pin.getJointJacobian(m, d, i, pin.LOCAL) for i in range(1, 7)])  # (linear; angular)
         W = np.einsum("iks,ik->s", J[:, :3, :], F.sum(axis=1)) + \
             np.einsum("iks,ik->s", J[:, 3:, :], cross(P, F).sum(axis=1))
-        # oil, bounds (MODEL.md §5)
+        # oil, bounds (doc/MODEL.md §5)
         b = self.c_v * self.mu(p_pa)
         qd_lim = np.minimum(self.qd_rated, self.tmax / (self.tmax / self.w0 + b) / self.ratio)
         qd_ref = np.maximum(np.abs(qd), qd_lim) if self.limit_mode else np.abs(qd)

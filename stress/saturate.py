@@ -25,7 +25,7 @@ import stresslib as sl  # noqa: E402
 
 def frames_per_s(sync_hz):
     """Frames a second: SYNC + 6 JOINT_STATE per SYNC, 6 JOINT_MOTOR every 10th SYNC,
-    PRESSURE every 20 ms, 7 heartbeats (PROTOCOL.md)."""
+    PRESSURE every 20 ms, 7 heartbeats (doc/PROTOCOL.md)."""
     return sync_hz * 7 + sync_hz * 6 // 10 + 50 + 7
 
 

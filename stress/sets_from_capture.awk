@@ -1,5 +1,5 @@
 # Sample sets an ideal receiver forms from a `candump -L` capture: the grouping rules of
-# host/include/dexmon/state/sample_sets.hpp written again from PROTOCOL.md, on the kernel rx
+# host/include/dexmon/state/sample_sets.hpp written again from doc/PROTOCOL.md, on the kernel rx
 # times candump saw (the same skb timestamps dexmond gets). make saturate compares dexmond's
 # STATUS sample_sets / sample_sets_partial with it: partial sets the traffic itself implies
 # (frames of a period arriving after the next SYNC or the partial deadline) are not dexmond's.

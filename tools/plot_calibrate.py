@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """dexmon calibrate's figure: per joint, the measured motor-shaft torque K_t i against the fit
-of MODEL.md §9's balance (DIR/calibration.csv), one panel a joint, coloured by pressure.
+of doc/MODEL.md §9's balance (DIR/calibration.csv), one panel a joint, coloured by pressure.
 usage: plot_calibrate.py DIR   (writes DIR/calibration.png)"""
 import csv
 import os

@@ -1,4 +1,4 @@
-/* dxm_e2e: the receiver verdicts of PROTOCOL.md "End-to-end protection"; see dxm_e2e.h. */
+/* dxm_e2e: the receiver verdicts of doc/PROTOCOL.md "End-to-end protection"; see dxm_e2e.h. */
 #include "dxm_e2e.h"
 
 #include <string.h>

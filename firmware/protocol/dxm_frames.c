@@ -1,4 +1,4 @@
-/* dxm_frames: pack/unpack, CRC and unit helpers of PROTOCOL.md; see dxm_frames.h. */
+/* dxm_frames: pack/unpack, CRC and unit helpers of doc/PROTOCOL.md; see dxm_frames.h. */
 #include "dxm_frames.h"
 #include "dxm_crc8_pow.h"
 

@@ -1,4 +1,4 @@
-/* dxm_frames: pure pack/unpack of the arm's CAN frames (PROTOCOL.md), CRC-8/SAE-J1850
+/* dxm_frames: pure pack/unpack of the arm's CAN frames (doc/PROTOCOL.md), CRC-8/SAE-J1850
  * with the data id, frame classification and physical-unit helpers. No heap, no I/O.
  *
  * Worked example frames (candump notation, id#data), each one a test case:
@@ -45,7 +45,7 @@ typedef struct {
     uint8_t data[8]; /* bytes past dlc are zero after pack */
 } dxm_frame_t;
 
-/* Identifiers and sizes (PROTOCOL.md "Frames"). */
+/* Identifiers and sizes (doc/PROTOCOL.md "Frames"). */
 #define DXM_ID_SYNC 0x080u
 #define DXM_ID_JOINT_STATE_BASE 0x180u /* + joint 1..6 */
 #define DXM_ID_JOINT_MOTOR_BASE 0x280u /* + joint 1..6 */

@@ -1,8 +1,8 @@
 /* sim_dyn: the arm's true inverse dynamics for the plant: recursive Newton–Euler over the Table 1
- * DH chain with MODEL.md §2 cylinders, buoyancy and Morison loads (§3), and §9's motor torque.
+ * DH chain with doc/MODEL.md §2 cylinders, buoyancy and Morison loads (§3), and §9's motor torque.
  *
  * Written apart from host/ (the second implementation the tests compare the host's model with).
- * Frames: link i's frame is DH frame i-1 turned by q_i (MODEL.md §1, as in deepsea_arm.urdf);
+ * Frames: link i's frame is DH frame i-1 turned by q_i (doc/MODEL.md §1, as in deepsea_arm.urdf);
  * link i is a solid cylinder from its origin to (a_i, 0, d_i), centre of mass and of buoyancy
  * at the midpoint. Loads on a link: gravity m·g, buoyancy −ρ_w·V·g at the centre, and per unit
  * length of the segment the Morison force of still water −ρ_w (C_R r ‖v‖ v + C_M π r² v̇)
@@ -22,11 +22,11 @@
 #define SIM_C_DRAG 1.1       /* C_R */
 #define SIM_C_ADDED_MASS 1.0 /* C_M */
 
-/* MODEL.md §2, link 1..6. */
+/* doc/MODEL.md §2, link 1..6. */
 extern const double sim_link_mass_kg[SIM_JOINTS];
 extern const double sim_link_radius_m[SIM_JOINTS];
 extern const double sim_link_volume_m3[SIM_JOINTS];
-/* MODEL.md §3 default seal friction f_c (joint side), N·m. */
+/* doc/MODEL.md §3 default seal friction f_c (joint side), N·m. */
 extern const double sim_seal_friction_default_nm[SIM_JOINTS];
 
 /* Pose of link i's frame (i = 0..5 for links 1..6) in base axes: rotation r[i] (columns are
@@ -37,7 +37,7 @@ void sim_dyn_link_frames(const double q_rad[SIM_JOINTS], double r[SIM_JOINTS][3]
 void sim_dyn_joint_torque_nm(const double q_rad[SIM_JOINTS], const double qd_rad_s[SIM_JOINTS],
                              const double qdd_rad_s2[SIM_JOINTS], double tau_nm[SIM_JOINTS]);
 
-/* Motor-shaft torque of MODEL.md §9 with the plant's own oil and seals:
+/* Motor-shaft torque of doc/MODEL.md §9 with the plant's own oil and seals:
  * τ_M,j = τ_j/(I_j η_j) + f_c,j sign(q̇_j)/(I_j η_j) + c_v,j μ I_j q̇_j, τ from
  * sim_dyn_joint_torque_nm, μ = mu_pa_s (the true dynamic viscosity), f_c = seal_friction_nm.
  * sign(q̇) is 0 for |q̇| <= SIM_REST_SPEED_RAD_S: a joint at rest, held by stiction. (A

@@ -1,4 +1,4 @@
-/* Table 3 viscosities, MODEL.md §5 actuators, and the viscosity-limited joint speed. */
+/* Table 3 viscosities, doc/MODEL.md §5 actuators, and the viscosity-limited joint speed. */
 #include "sim_oil.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* sim_oil: the plant's compensating oil and its viscosity-limited joint speed
- * (MODEL.md §4 ln-nu interpolation and §5 q̇_lim), written apart from the host's model. */
+ * (doc/MODEL.md §4 ln-nu interpolation and §5 q̇_lim), written apart from the host's model. */
 #ifndef SIM_OIL_H
 #define SIM_OIL_H
 
@@ -13,7 +13,7 @@ typedef enum {
     SIM_OIL_COUNT
 } sim_oil_t;
 
-/* Actuator parameters of one joint (MODEL.md §5 table). */
+/* Actuator parameters of one joint (doc/MODEL.md §5 table). */
 typedef struct {
     double ratio;      /* reduction ratio I */
     double efficiency; /* η */

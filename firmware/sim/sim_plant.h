@@ -1,6 +1,6 @@
 /* sim_plant: the simulated arm in its pressure tank: tank pressure/temperature profile, joint
  * motion (hold, point-to-point, Cartesian dashes) bounded by the viscosity-limited q̇_lim, and
- * the drive's motor torque and current from the arm's true dynamics (sim_dyn, MODEL.md §9). */
+ * the drive's motor torque and current from the arm's true dynamics (sim_dyn, doc/MODEL.md §9). */
 #ifndef SIM_PLANT_H
 #define SIM_PLANT_H
 

@@ -5,7 +5,7 @@
 
 static double sec(int64_t t_us) { return (double)t_us * 1e-6; }
 
-/* The plant's own truth (MODEL.md §9): what an estimator run on the log should recover. */
+/* The plant's own truth (doc/MODEL.md §9): what an estimator run on the log should recover. */
 static void write_plant(const sim_scenario_t *sc, FILE *out)
 {
     fprintf(out, "plant oil=%s viscosity_temperature_correction=%s viscosity_factor=%.9g", sim_oil_name(sc->oil),

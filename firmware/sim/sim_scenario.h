@@ -71,7 +71,7 @@ typedef struct {
     double posture_deg[SIM_JOINTS]; /* start posture */
     double pressure_noise_pa;       /* transducer noise, standard deviation */
     double temperature_noise_c;     /* PT100 noise, standard deviation */
-    /* The plant's own truth (MODEL.md §9), apart from the monitor's configuration: */
+    /* The plant's own truth (doc/MODEL.md §9), apart from the monitor's configuration: */
     double viscosity_factor;             /* μ_true = factor · μ_table(p, T) until a step event */
     double seal_friction_nm[SIM_JOINTS]; /* f_c at the joint */
     double current_noise_a;              /* current sensor noise, standard deviation */

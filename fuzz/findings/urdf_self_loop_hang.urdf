@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- Deep-sea 6-DoF electric manipulator (Bai et al. 2022, Table 1), dexmon model per
-     shared/design/MODEL.md: standard DH A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
+     doc/MODEL.md: standard DH A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
      Link i frame = DH frame i-1 turned by q_i; joint i+1 at xyz="a_i 0 d_i" rpy="alpha_i 0 0".
      Link i: solid cylinder from its origin to (a_i, 0, d_i), COM at the midpoint,
      I = I_t (1 - u u^T) + I_a u u^T, I_a = m r^2/2, I_t = m (3 r^2 + l^2)/12 (radii in the comment

@@ -27,7 +27,7 @@
   <link name="link2">
     <!-- cylinder r = 0.07 m, l = 0.6<?xml version="1.0"?>
 <!-- Deep-sea 6-DoF electric manipulator (Bai et al. 2022, Table 1), dexmon model per
-     shared/design/MODEL.md: standard DH A_i = Rz(q56510837687 m, m = 18 kg -->
+     doc/MODEL.md: standard DH A_i = Rz(q56510837687 m, m = 18 kg -->
     <inertial>
       <origin xyz="0.3209 0 0.0691" rpy="0 0 0"/>
       <mass value="18"/>

@@ -3,7 +3,7 @@
 //
 // The log (candump -l, plain or .gz) runs through dexmond's own core (replay, as fast as it
 // goes); every JOINT_MOTOR sample its estimator would use (daemon/health.hpp: the joint valid,
-// |qd| and |qdd| in range) becomes a row of MODEL.md §9's balance at the motor shaft:
+// |qd| and |qdd| in range) becomes a row of doc/MODEL.md §9's balance at the motor shaft:
 //   K_t,cfg i = (1/s) L/(I eta) + (c_v/s) mu_table I qd + (f_c/s) sign(qd)/(I eta)
 // fitted per joint over every plateau at once (mu_table changes with the pressure; c_v does
 // not). s, the true torque constant over the configured one, is kept when its relative

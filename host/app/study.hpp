@@ -84,7 +84,7 @@ struct StudyResult {
     std::vector<OilScore> ranking; // best first
 };
 
-// Built-in postures: q_typ = (0, 30, -30, 0, 45, 0) deg (MODEL.md §7), q_zero = 0.
+// Built-in postures: q_typ = (0, 30, -30, 0, 45, 0) deg (doc/MODEL.md §7), q_zero = 0.
 // A spec is a name or six degrees separated by '/', e.g. "10/20/-30/0/45/0".
 // Throws ConfigError("dexmon study: --postures: ...").
 Posture parse_posture(const std::string& spec);

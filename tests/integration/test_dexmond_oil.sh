@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The measured oil live on vcan (MODEL.md §9): canplayer replays an oil recording onto IFACE,
+# The measured oil live on vcan (doc/MODEL.md §9): canplayer replays an oil recording onto IFACE,
 # dexmond --iface estimates the viscous drag from JOINT_MOTOR, and its own record (--record) is
 # checked by tests/integration/tools/oil_check.py against what the recording's .expected says
 # the plant did, as tests/py/test_viscous_estimate.py checks the same recordings in

@@ -2,7 +2,7 @@
 (via the dxm_pack_frames tool) are read back with python-can's candump-log reader, decoded
 with cantools against firmware/protocol/dexmon.dbc and must give the same raw integers and
 physical values (to the last scaled bit), and a CRC recomputed here; the DBC itself is
-checked against PROTOCOL.md; the Cortex-M4 library references no heap or stdio symbol."""
+checked against doc/PROTOCOL.md; the Cortex-M4 library references no heap or stdio symbol."""
 import math
 import os
 import re
@@ -86,7 +86,7 @@ def test_dbc_frames_of_protocol(db):
         f"Joint{j}" for j in range(1, 7)}
 
 
-# (message, signal): (start bit, length, signed, scale, unit) from PROTOCOL.md's tables.
+# (message, signal): (start bit, length, signed, scale, unit) from doc/PROTOCOL.md's tables.
 LAYOUT = {
     ("JOINT_STATE_1", "position"): (0, 32, True, 2 * math.pi / 2 ** 20, "rad"),
     ("JOINT_STATE_1", "velocity"): (32, 16, True, 1e-4, "rad/s"),

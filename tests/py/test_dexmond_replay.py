@@ -201,7 +201,7 @@ def test_dexmond_replay_plateaus_match_dexmon_eval(tmp_path):
     js = {m.utime: m for c, m in msgs if c == "DEXMON_JOINT_STATE"}
     dex = [m for c, m in msgs if c == "DEXMON_DEXTERITY"]
     assert all(m.valid for m in dex[1:])
-    # rest phases at q_typ (tests/data/README.md), their median against MODEL.md §7 (the arm
+    # rest phases at q_typ (tests/data/README.md), their median against doc/MODEL.md §7 (the arm
     # holds still, but the estimated qdd is noisy, which moves I_mean a little at 70 MPa)
     for a, b, model_md in [(5.0, 10.0, 0.482), (37.0, 42.0, 0.384), (67.0, 72.0, 0.276), (99.0, 104.0, 0.122)]:
         rest = sorted(m.i_mean_m for m in dex if a <= t_s(m) <= b)

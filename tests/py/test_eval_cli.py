@@ -1,6 +1,6 @@
 """`dexmon eval` end to end: exit status 2 and one message for every broken configuration,
 the JSON shape documented in host/README.md, and its numbers against an independent numpy
-implementation of MODEL.md written from paper Table 1 and MODEL.md's constants."""
+implementation of doc/MODEL.md written from paper Table 1 and doc/MODEL.md's constants."""
 import glob
 import json
 import math
@@ -128,15 +128,15 @@ def test_eval_cli_table2(oil, p, want):
     assert abs(evaluate([0, 30, -30, 0, 45, 0], p, oil)["i_mean_m"] - want) <= 0.001
 
 
-# ---- an independent implementation of MODEL.md (numpy, at rest) -----------------------------
+# ---- an independent implementation of doc/MODEL.md (numpy, at rest) -----------------------------
 
 DH_D = [0, 0.1382, 0, 0.4426, 0, 0.2396]            # paper Table 1, m
 DH_ALPHA = np.radians([90, 0, 90, -90, 90, 0])
 DH_A = [0.1304, 0.6418, 0.2202, 0.0215, -0.0481, 0]
-MASS = [14, 18, 10, 11, 6, 6]                          # MODEL.md §2
+MASS = [14, 18, 10, 11, 6, 6]                          # doc/MODEL.md §2
 RADIUS = [0.080, 0.070, 0.065, 0.060, 0.055, 0.050]
 VOLUME = [4.0e-3, 9.0e-3, 4.0e-3, 4.5e-3, 1.5e-3, 2.0e-3]
-RATIO = np.array([160, 160, 160, 100, 100, 100.])      # MODEL.md §5
+RATIO = np.array([160, 160, 160, 100, 100, 100.])      # doc/MODEL.md §5
 TMAX = np.array([3, 6, 4, 1.5, 1.5, 0.8])
 QRATED = np.array([0.37, 0.37, 0.37, 0.55, 0.55, 0.70])
 OILS = {"hydraulic_22": (870, [157, 496, 857, 2250]), "hydraulic_10": (860, [50, 94, 135, 270]),

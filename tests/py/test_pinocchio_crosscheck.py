@@ -4,8 +4,8 @@ At 100 random configurations within the URDF joint limits and random joint veloc
 seed), `dexmon eval --json` must give M = pin.crba (1e-9 relative), N q̇ + g = pin.rnea(q, q̇, 0),
 g = pin.computeGeneralizedGravity, J_v = the linear rows of the tool frame Jacobian
 (LOCAL_WORLD_ALIGNED), J̇_v q̇ = the tool's classical acceleration at q̈ = 0, the tool position,
-and buoyancy O = minus the gravity of a copy whose link masses are ρ_w·V_i (MODEL.md §3).
-Pinocchio's default gravity (0, 0, -9.81) is MODEL.md's g = 9.81 m/s² along -z.
+and buoyancy O = minus the gravity of a copy whose link masses are ρ_w·V_i (doc/MODEL.md §3).
+Pinocchio's default gravity (0, 0, -9.81) is doc/MODEL.md's g = 9.81 m/s² along -z.
 """
 import json
 import os
@@ -23,7 +23,7 @@ URDF = os.path.join(ROOT, "host", "config", "deepsea_arm.urdf")
 YAML = os.path.join(ROOT, "host", "config", "deepsea_arm.yaml")
 N_CONFIGS = 100
 SEED = 20220876        # the paper's J. Mar. Sci. Eng. 10, 876 (2022)
-RHO_W = 1025.0         # MODEL.md §3
+RHO_W = 1025.0         # doc/MODEL.md §3
 REL = 1e-9
 
 
@@ -147,6 +147,6 @@ def test_pinocchio_crosscheck_tool_at_zero_matches_model_md():
     model = pin.buildModelFromUrdf(URDF)
     data = model.createData()
     pin.framesForwardKinematics(model, data, np.zeros(6))
-    # MODEL.md §1 check value
+    # doc/MODEL.md §1 check value
     assert np.allclose(data.oMf[model.getFrameId("tool")].translation, [0.9658, -0.1382, -0.6822],
                        rtol=0, atol=1e-12)

@@ -3,7 +3,7 @@ each one) checked from outside the simulator: every line is a strict candump -l 
 decodes with cantools against firmware/protocol/dexmon.dbc; every protected frame's CRC,
 recomputed here, passes except the injected ones, whose count per id equals faults.expected;
 alive and SYNC counters advance, and every jump is explained by an injected event; recorded
-joint speeds stay under the viscosity-limited boundary q̇_lim (MODEL.md §4-5, computed here a
+joint speeds stay under the viscosity-limited boundary q̇_lim (doc/MODEL.md §4-5, computed here a
 third time) for the recorded pressure and the plant's true viscosity factor; the pressure
 plateaus are where the scenario says; the oil_* recordings take every joint both ways at
 each of the scenario's speed fractions on every plateau (before and after a factor step);
@@ -51,7 +51,7 @@ def crc8_sae_j1850(data, crc=0xFF):
     return crc ^ 0xFF
 
 
-# MODEL.md §4 Table 3 (cSt at 0/45/70/110 MPa, density) and §5 actuators (I, τ_max, q̇_rated).
+# doc/MODEL.md §4 Table 3 (cSt at 0/45/70/110 MPa, density) and §5 actuators (I, τ_max, q̇_rated).
 OILS = {"hydraulic_22": (870, [157, 496, 857, 2250]), "hydraulic_10": (860, [50, 94, 135, 270]),
         "synthetic": (820, [4, 7, 11, 20]), "none": (0, None)}
 TABLE_P_MPA = [0, 45, 70, 110]
@@ -82,7 +82,7 @@ def qd_lim(oil, p_mpa, factor=1.0):
 def test_recordings_references():
     """The references above against their own check values."""
     assert crc8_sae_j1850(b"123456789") == 0x4B
-    # MODEL.md §5 by hand: 22# at 0 MPa, joint 1 -> 0.310140 rad/s; 110 MPa -> 0.0672125
+    # doc/MODEL.md §5 by hand: 22# at 0 MPa, joint 1 -> 0.310140 rad/s; 110 MPa -> 0.0672125
     lim = qd_lim("hydraulic_22", [0.0, 110.0, 57.5])
     assert abs(lim[0, 0] - 0.310140) < 2e-6 and abs(lim[1, 0] - 0.0672125) < 2e-6
     assert abs(lim[2, 1] - 0.240080) < 2e-6
@@ -448,7 +448,7 @@ def oil_windows(name):
 @pytest.mark.parametrize("name", OIL_RUNS)
 def test_recordings_oil_excitation(name):
     """Every joint runs both ways at each speed fraction (of the true q̇_lim) in every window:
-    what the viscosity estimator needs to tell b from f_c (MODEL.md §9)."""
+    what the viscosity estimator needs to tell b from f_c (doc/MODEL.md §9)."""
     rec = recording(name)
     oil, _, events = scenario(name)
     assert sorted({float(w[7]) for _, w in events if w[0] == "move"}) == list(OIL_FRACTIONS)

@@ -1,12 +1,12 @@
 """The plant's true dynamics (firmware/sim/sim_dyn.c, through the tool dxm_sim_dyn) against an
-independent computation with Pinocchio on host/config/deepsea_arm.urdf (MODEL.md §2, §3, §9).
+independent computation with Pinocchio on host/config/deepsea_arm.urdf (doc/MODEL.md §2, §3, §9).
 
 Reference: M q̈ + N q̇ + g = pin.rnea; buoyancy O = −Σ J_c,iᵀ (0, 0, ρ_w V_i g) with the COM
 Jacobians; the Morison terms W by our own 8-point Gauss–Legendre quadrature along each link's
 segment (from its joint to the next joint's URDF origin, or to `tool` for link 6), with the
 velocity, classical acceleration and Jacobian of every quadrature point from Pinocchio frames;
 seal friction and viscous drag at the motor shaft per §9 with μ = factor·μ_table(p, T) from
-MODEL.md §4 (computed here a third time). Link frames are compared with data.oMi. And the
+doc/MODEL.md §4 (computed here a third time). Link frames are compared with data.oMi. And the
 currents a recording carries at rest are the Pinocchio holding torque through K_t, with the
 scenario's current noise.
 """
@@ -30,7 +30,7 @@ N_STATES = 250
 SEED = 915
 REL = 1e-9
 
-# MODEL.md §2-§5
+# doc/MODEL.md §2-§5
 RHO_W, G, C_R, C_M = 1025.0, 9.81, 1.1, 1.0
 RADIUS_M = [0.080, 0.070, 0.065, 0.060, 0.055, 0.050]
 VOLUME_M3 = [4.0e-3, 9.0e-3, 4.0e-3, 4.5e-3, 1.5e-3, 2.0e-3]

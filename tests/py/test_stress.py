@@ -124,7 +124,7 @@ def test_stress_python_pipeline_matches_dexmon_eval(tmp_path):
              "--qdd", fmt(d["qdd_rad_s2"][k]), "--pressure-mpa", repr(float(d["pressure_pa"][k]) / 1e6)],
             check=True, capture_output=True, text=True).stdout)
         assert d["i_mean_m"][k] == pytest.approx(j["i_mean_m"], rel=1e-9)
-    assert float(np.median(d["i_mean_m"])) == pytest.approx(0.4816, abs=0.001)  # MODEL.md §7
+    assert float(np.median(d["i_mean_m"])) == pytest.approx(0.4816, abs=0.001)  # doc/MODEL.md §7
 
 
 @pytest.mark.parametrize("seed, drop_js, sync_gap", [

@@ -1,6 +1,6 @@
 """`dexmon study` (the paper's section 4 oil study) end to end: ranking, Table 2, files, plots.
 
-Independent sources: MODEL.md §7's right-hand column and its statements on the synthetic and
+Independent sources: doc/MODEL.md §7's right-hand column and its statements on the synthetic and
 10# oils, the paper's Tables 2 and 3 (numbers typed from the paper), `dexmon eval` for single
 points (a separate code path), and the PNG format (signature, IHDR, decoded pixels).
 """
@@ -20,7 +20,7 @@ OUT = os.environ.get("OUT", "build/default")
 DEXMON = os.path.join(ROOT, OUT, "bin", "dexmon")
 OILS = "hydraulic_22,hydraulic_10,synthetic"
 
-# MODEL.md §7, the model's column (depth m, oil, I_mean m), and the paper's Table 2.
+# doc/MODEL.md §7, the model's column (depth m, oil, I_mean m), and the paper's Table 2.
 MODEL_MD_TABLE2 = [(1, "none", 0.520), (1, "hydraulic_22", 0.482), (4500, "hydraulic_22", 0.384),
                    (7000, "hydraulic_22", 0.276), (11000, "hydraulic_22", 0.122)]
 PAPER_TABLE2 = [0.52, 0.48, 0.40, 0.27, 0.11]
@@ -83,7 +83,7 @@ def test_study_viscosity_at_table3_knots(study):
 
 
 def test_study_model_md_statements(study):
-    # MODEL.md §7: synthetic stays within 0.52-0.53 m over 0-115 MPa; 10# falls to about 0.44 m.
+    # doc/MODEL.md §7: synthetic stays within 0.52-0.53 m over 0-115 MPa; 10# falls to about 0.44 m.
     syn = [i for _, i, _ in grid(study, "synthetic")]
     assert 0.52 <= min(syn) and max(syn) <= 0.53
     h10 = grid(study, "hydraulic_10")

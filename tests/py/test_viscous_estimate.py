@@ -1,4 +1,4 @@
-"""The measured viscous drag (MODEL.md §9) against the simulator's own truth: dexmond replays
+"""The measured viscous drag (doc/MODEL.md §9) against the simulator's own truth: dexmond replays
 the oil recordings (tests/data/oil_*.log.gz, `--replay --fast` into LCM's file provider) and
 its ACTUATOR estimates, alarms and DEXTERITY are checked against what each recording's
 .expected says the plant did (viscosity factor and its step, seal friction) and against

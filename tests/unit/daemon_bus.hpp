@@ -1,4 +1,4 @@
-// Test helpers of the daemon core: the arm's bus as PROTOCOL.md times it (frames packed by
+// Test helpers of the daemon core: the arm's bus as doc/PROTOCOL.md times it (frames packed by
 // the firmware codecs, with faults on request) and a Sink that records what the core publishes.
 #pragma once
 #include <array>
@@ -134,7 +134,7 @@ Frame to_frame(const dxm_frame_t& d, int64_t t)
     return f;
 }
 
-// The arm's bus as PROTOCOL.md times it, packed by the firmware codecs.
+// The arm's bus as doc/PROTOCOL.md times it, packed by the firmware codecs.
 struct Arm {
     double q_deg[6] = {0, 30, -30, 0, 45, 0};
     double qd[6] = {0.05, -0.03, 0.02, 0, 0.04, 0};

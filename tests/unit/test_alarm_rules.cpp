@@ -91,7 +91,7 @@ struct Env {
     }
     static Config config(const AlarmsConfig& extra)
     {
-        Config c; // the shipped actuators (MODEL.md §5, §9)
+        Config c; // the shipped actuators (doc/MODEL.md §5, §9)
         c.actuators.ratio = {160, 160, 160, 100, 100, 100};
         c.actuators.efficiency = {0.75, 0.75, 0.75, 0.75, 0.75, 0.75};
         c.actuators.c_v_m3 = {0.12, 0.12, 0.12, 0.12, 0.12, 0.12};
@@ -241,7 +241,7 @@ void run_case(Env& e, const Case& c)
 }
 
 // The made-up drive: every joint moves, its speed stepping through six values both ways every
-// 0.2 s, and draws the current of MODEL.md §9 for a viscosity k x the table's and the seal
+// 0.2 s, and draws the current of doc/MODEL.md §9 for a viscosity k x the table's and the seal
 // frictions f_c (no load: the fake model's is zero).
 struct Drive {
     double k = 1.0;

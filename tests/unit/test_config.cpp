@@ -1,4 +1,4 @@
-// Configuration and URDF loading: the shipped YAML holds MODEL.md's defaults; every file in
+// Configuration and URDF loading: the shipped YAML holds doc/MODEL.md's defaults; every file in
 // tests/data/config_bad is rejected with one ConfigError naming the file, the field (and the
 // line marked "# BAD"); so is every edit of the strict tables here (repeated keys, a second
 // document, alias bombs, integers and numbers beyond their ranges, URDF masses, inertias,

@@ -119,7 +119,7 @@ void test_daemon_pipeline_i_mean_matches_evaluator(void** state)
     assert_false(fx.rec.dex[0].valid);
     assert_int_equal(fx.rec.dex[0].reasons, state::kInvalidNoData);
     assert_int_equal(valid, fx.rec.dex.size() - 1);
-    // at rest at q_typ the daemon gives MODEL.md §7's Table 2 column (+-0.001 m)
+    // at rest at q_typ the daemon gives doc/MODEL.md §7's Table 2 column (+-0.001 m)
     struct {
         double mpa, want;
     } table2[] = {{45.0, 0.384}, {70.0, 0.276}, {110.0, 0.122}};
@@ -132,7 +132,7 @@ void test_daemon_pipeline_i_mean_matches_evaluator(void** state)
         const DexRec& d = rest.rec.dex.back();
         assert_true(d.valid);
         if (std::fabs(d.i_mean - c.want) > 0.001)
-            fail_msg("%g MPa: I_mean %.4f, MODEL.md %.3f", c.mpa, d.i_mean, c.want);
+            fail_msg("%g MPa: I_mean %.4f, doc/MODEL.md %.3f", c.mpa, d.i_mean, c.want);
     }
     // qdd estimated from the node's velocity: constant velocity -> 0 (first set: filter start)
     for (int k = 0; k < 6; ++k) assert_true(std::fabs(fx.rec.js.back().qdd[k]) < 1e-9);

@@ -1,5 +1,5 @@
-// Dexterity (MODEL.md §5-7): the Table 2 reference column, the oil claims of §7, the bounds
-// by hand from MODEL.md's numbers, the ellipsoid against an SVD of K, v_max against the box
+// Dexterity (doc/MODEL.md §5-7): the Table 2 reference column, the oil claims of §7, the bounds
+// by hand from doc/MODEL.md's numbers, the ellipsoid against an SVD of K, v_max against the box
 // vertices, Dis against a simulated 1-s bang-coast motion, a_0 against forward dynamics.
 // GCC 12 warns maybe-uninitialized inside Eigen's JacobiSVD QR preconditioner (false positive).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -49,7 +49,7 @@ EvalResult eval_oil(const std::string& oil, double p_mpa, const Vec6& q = q_typ(
     return eval_with(c, q, p_mpa);
 }
 
-// MODEL.md §7 (paper Table 2): this model's column, +-0.001 m.
+// doc/MODEL.md §7 (paper Table 2): this model's column, +-0.001 m.
 struct Table2Row {
     const char* oil;
     double p_mpa;
@@ -64,7 +64,7 @@ void test_dexterity_table2(void** state)
 {
     const Table2Row& row = *static_cast<Table2Row*>(*state);
     const EvalResult r = eval_oil(row.oil, row.p_mpa);
-    print_message("# %s at %g MPa: I_mean = %.6f m (MODEL.md %.3f, paper %.2f)\n", row.oil, row.p_mpa, r.i_mean_m,
+    print_message("# %s at %g MPa: I_mean = %.6f m (doc/MODEL.md %.3f, paper %.2f)\n", row.oil, row.p_mpa, r.i_mean_m,
                   row.model_m, row.paper_m);
     ASSERT_NEAR_MSG(r.i_mean_m, row.model_m, 0.001, "%s at %g MPa", row.oil, row.p_mpa);
     ASSERT_NEAR_MSG(r.depth_m, row.p_mpa * 100, 1e-9, "depth");
@@ -81,10 +81,10 @@ void test_dexterity_synthetic_flat(void**)
 void test_dexterity_hydraulic_10_at_110(void**)
 {
     const double im = eval_oil("hydraulic_10", 110).i_mean_m;
-    ASSERT_NEAR_MSG(im, 0.44, 0.01, "hydraulic_10 at 110 MPa (MODEL.md: ~0.44 m)");
+    ASSERT_NEAR_MSG(im, 0.44, 0.01, "hydraulic_10 at 110 MPa (doc/MODEL.md: ~0.44 m)");
 }
 
-// MODEL.md §5 by hand: 22# at 110 MPa, at rest.
+// doc/MODEL.md §5 by hand: 22# at 110 MPa, at rest.
 void test_dexterity_bounds_by_hand(void**)
 {
     const EvalResult r = eval_oil("hydraulic_22", 110);

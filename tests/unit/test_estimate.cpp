@@ -1,4 +1,4 @@
-/* The viscous-drag estimator (estimate/viscous.hpp) on made-up samples drawn from MODEL.md
+/* The viscous-drag estimator (estimate/viscous.hpp) on made-up samples drawn from doc/MODEL.md
  * §9's balance with known k and f_c: it equals exponentially weighted least squares solved
  * directly, recovers the truth, ignores slow and accelerating samples, follows a step at once
  * (change detection) and a drift with its time constant, reports standard errors that match the scatter over many noise draws,
@@ -27,7 +27,7 @@ using estimate::ViscousEstimator;
 
 namespace {
 
-// The shipped actuators (MODEL.md §5, §9).
+// The shipped actuators (doc/MODEL.md §5, §9).
 Params shipped()
 {
     Params p;
@@ -41,7 +41,7 @@ Params shipped()
 constexpr double kMu = 0.137; // hydraulic_22 at the surface: 870 kg/m^3 x 157 cSt, Pa s
 
 // A sample of joint j moving at qd with the given truth: the current the motor draws for
-// load L plus drag and seal friction (MODEL.md §9), with current noise noise_a (A).
+// load L plus drag and seal friction (doc/MODEL.md §9), with current noise noise_a (A).
 struct Truth {
     double k = 1.0, f_c = 5.0, noise_a = 0.0;
 };

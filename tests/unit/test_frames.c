@@ -1,5 +1,5 @@
 /* Unit test of dxm_frames: the header's worked examples, every frame kind packed and unpacked
- * at the edges of its fields (bytes written out by hand from PROTOCOL.md), errors, classify,
+ * at the edges of its fields (bytes written out by hand from doc/PROTOCOL.md), errors, classify,
  * CRC-8/SAE-J1850 against the catalogue and AUTOSAR check values, and the unit helpers. */
 #include <setjmp.h>
 #include <stdarg.h>

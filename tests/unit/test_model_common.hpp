@@ -1,5 +1,5 @@
 // Shared by the model unit tests: the shipped files, an independent DH forward kinematics
-// straight from paper Table 1, MODEL.md §2 cylinder inertias, and table-driven CMocka glue.
+// straight from paper Table 1, doc/MODEL.md §2 cylinder inertias, and table-driven CMocka glue.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -31,13 +31,13 @@ using dexmon::Vec6;
 inline std::string src(const std::string& rel) { return std::string(DEXMON_SOURCE_DIR) + "/" + rel; }
 inline std::string default_yaml() { return src("host/config/deepsea_arm.yaml"); }
 
-// Paper Table 1 (shared/paper/table1_dh.csv), SI units: d, alpha, a.
+// Paper Table 1 (doc/paper/table1_dh.csv), SI units: d, alpha, a.
 constexpr double kD[6] = {0, 0.1382, 0, 0.4426, 0, 0.2396};
 constexpr double kAlphaDeg[6] = {90, 0, 90, -90, 90, 0};
 constexpr double kA[6] = {0.1304, 0.6418, 0.2202, 0.0215, -0.0481, 0};
 constexpr double kQminDeg[6] = {-30, -30, -90, -90, 0, -180};
 constexpr double kQmaxDeg[6] = {90, 90, 30, 90, 90, 180};
-// MODEL.md §2.
+// doc/MODEL.md §2.
 constexpr double kMass[6] = {14, 18, 10, 11, 6, 6};
 constexpr double kRadius[6] = {0.080, 0.070, 0.065, 0.060, 0.055, 0.050};
 constexpr double kVolume[6] = {4.0e-3, 9.0e-3, 4.0e-3, 4.5e-3, 1.5e-3, 2.0e-3};

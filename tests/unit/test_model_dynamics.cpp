@@ -1,5 +1,5 @@
 // Dynamics against independent sources: M from link kinetic energies (velocities by finite
-// differences of a Table-1 DH chain with MODEL.md §2 inertias), N qd from the Lagrangian
+// differences of a Table-1 DH chain with doc/MODEL.md §2 inertias), N qd from the Lagrangian
 // identity, g and O from potential energies, O from a negative-mass copy, payload as a point
 // mass, W_R and W_M from dense quadrature of Morison forces along the links.
 #include "test_model_common.hpp"
@@ -9,7 +9,7 @@ using namespace dexmon_test;
 
 namespace {
 
-constexpr double kRhoW = 1025, kG = 9.81, kCR = 1.1, kCM = 1.0; // MODEL.md §3
+constexpr double kRhoW = 1025, kG = 9.81, kCR = 1.1, kCM = 1.0; // doc/MODEL.md §3
 
 struct Fixture {
     Config cfg = load_config(default_yaml());
@@ -204,7 +204,7 @@ void test_model_dynamics_morison_vs_dense_quadrature(void** state)
     assert_true(P > 0 || rw.qd.isZero());
 }
 
-// MODEL.md §3: 8 Gauss-Legendre points a link are converged to 1e-6 relative (vs 16).
+// doc/MODEL.md §3: 8 Gauss-Legendre points a link are converged to 1e-6 relative (vs 16).
 void test_model_dynamics_morison_quadrature_converged(void** state)
 {
     const Row& rw = row(state);

@@ -1,4 +1,4 @@
-// Kinematics of the loaded URDF against independent sources: the MODEL.md q = 0 tool point,
+// Kinematics of the loaded URDF against independent sources: the doc/MODEL.md q = 0 tool point,
 // a DH product straight from paper Table 1, finite differences of FK and of the Jacobian.
 #include "test_model_common.hpp"
 
@@ -36,7 +36,7 @@ Mat36 jacobian(const Vec6& q)
 void test_model_kinematics_tool_at_zero(void**)
 {
     const Vec3 p = fk_tool(Vec6::Zero());
-    const Vec3 want(0.9658, -0.1382, -0.6822); // MODEL.md §1
+    const Vec3 want(0.9658, -0.1382, -0.6822); // doc/MODEL.md §1
     for (int i = 0; i < 3; ++i) ASSERT_NEAR_MSG(p[i], want[i], 1e-12, "tool axis %d", i);
 }
 
@@ -101,7 +101,7 @@ void test_model_kinematics_limits_from_table1(void**)
     }
 }
 
-// URDF inertial data and YAML geometry against MODEL.md §2 (cylinder formula, midpoint COM).
+// URDF inertial data and YAML geometry against doc/MODEL.md §2 (cylinder formula, midpoint COM).
 void test_model_kinematics_links_match_model_md(void**)
 {
     const ArmModel& m = fx().model;

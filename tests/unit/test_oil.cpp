@@ -15,7 +15,7 @@ const Config& cfg()
 }
 OilTable table(const std::string& name) { return make_oil_table(cfg().oils.at(name)); }
 
-// Paper Table 3 (shared/paper/table3_oil_viscosity_cst.csv): 0, 45, 70, 110 MPa.
+// Paper Table 3 (doc/paper/table3_oil_viscosity_cst.csv): 0, 45, 70, 110 MPa.
 const double kP[4] = {0, 45, 70, 110};
 struct Oil {
     const char* name;
@@ -79,7 +79,7 @@ void test_oil_barus_fit(void** state)
     assert_true(f.rms_ln > 0 && f.rms_ln < 0.2);
 }
 
-// MODEL.md §4 quotes "22#: alpha ~ 0.0245 /MPa"; the least-squares fit of ln(nu) gives 0.02410.
+// doc/MODEL.md §4 quotes "22#: alpha ~ 0.0245 /MPa"; the least-squares fit of ln(nu) gives 0.02410.
 void test_oil_barus_22_near_model_md(void**)
 {
     const BarusFit f = barus_fit(table("hydraulic_22"));

@@ -362,7 +362,7 @@ void test_sample_sets_qdd_filter(void** state)
     assert_true(h.sets.back().joints[0].qdd_rad_s2 == 0.0);
 }
 
-// q-double-dot between SYNC sets takes dt from the SYNC counter (MODEL.md: the nodes sample on
+// q-double-dot between SYNC sets takes dt from the SYNC counter (doc/MODEL.md: the nodes sample on
 // the master's clock), not from the rx times: the same ramp with the SYNCs received up to
 // 0.9 ms early or late, joint 1 missing from every 7th set and the counter wrapping at 240,
 // gives exactly the filter's response at dt = 2 ms (4 ms across a missing set). With the rx

@@ -1,6 +1,6 @@
 /* Unit test of the plant simulator: scenario parsing edge cases, the plant's q̇_lim and
- * viscosity against MODEL.md numbers worked by hand, kinematics against MODEL.md §1, the motor
- * torque of MODEL.md §9 in hand-checkable states, the drive sample, the profile, the bus,
+ * viscosity against doc/MODEL.md numbers worked by hand, kinematics against doc/MODEL.md §1, the motor
+ * torque of doc/MODEL.md §9 in hand-checkable states, the drive sample, the profile, the bus,
  * fault counts against an independent CRC check, and determinism. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -194,7 +194,7 @@ static void test_sim_profile(void **state)
     assert_true(sim_profile_at(p, 0, 0, 2.0) == 2.0);
 }
 
-/* ---- the plant against MODEL.md, worked by hand ---- */
+/* ---- the plant against doc/MODEL.md, worked by hand ---- */
 
 static void test_sim_viscosity(void **state)
 {
@@ -232,7 +232,7 @@ static void test_sim_viscosity(void **state)
 static void test_sim_qd_lim(void **state)
 {
     (void)state;
-    /* By hand from MODEL.md §5. 22# at 0 MPa, joint 1: mu = 0.13659, b = 0.12 mu = 0.0163908,
+    /* By hand from doc/MODEL.md §5. 22# at 0 MPa, joint 1: mu = 0.13659, b = 0.12 mu = 0.0163908,
      * omega0 = 1.15*160*0.37 = 68.08, omega_ss = 3/(3/68.08 + 0.0163908) = 49.6224,
      * /160 = 0.310140. At 110 MPa: mu = 1.9575, b = 0.2349, omega_ss = 3/(0.0440658 + 0.2349)
      * = 10.7540, /160 = 0.0672125. Joint 6: omega0 = 1.15*100*0.70 = 80.5,
@@ -268,7 +268,7 @@ static void test_sim_kinematics(void **state)
     const double q0[SIM_JOINTS] = {0};
     double p[3];
     sim_kin_tool_m(q0, p);
-    /* MODEL.md §1 check value */
+    /* doc/MODEL.md §1 check value */
     assert_true(fabs(p[0] - 0.9658) < 1e-4 && fabs(p[1] + 0.1382) < 1e-4 && fabs(p[2] + 0.6822) < 1e-4);
     /* a fast direction moves the tool along the direction, the worst joint at its limit */
     const double q[SIM_JOINTS] = {0, 30 * DEG, -30 * DEG, 0, 45 * DEG, 0};
@@ -291,7 +291,7 @@ static void test_sim_kinematics(void **state)
     }
 }
 
-/* ---- the drive: MODEL.md §9 motor torque and the sample ---- */
+/* ---- the drive: doc/MODEL.md §9 motor torque and the sample ---- */
 
 static void test_sim_motor_torque(void **state)
 {

@@ -1,29 +1,29 @@
-# dexmon configuration of the deep-sea 6-DoF electric manipulator (shared/design/MODEL.md).
+# dexmon configuration of the deep-sea 6-DoF electric manipulator (doc/MODEL.md).
 # Every field is required (except links.mass_kg); unknown or repeated fields are errors. SI units
 # unless the name says otherwise; [lo, hi] (lo excluded with "(") is a field's range. Joint order 1..6.
 
 urdf: deepsea_arm.urdf          # relative to this file
 tool_link: tool                 # the URDF link whose origin is the tool point
 
-links:                          # MODEL.md §2 (masses and inertias come from the URDF)
+links:                          # doc/MODEL.md §2 (masses and inertias come from the URDF)
   radius_m:  [0.080, 0.070, 0.065, 0.060, 0.055, 0.050]     # Morison cylinder radius, (0, 1]
   volume_m3: [4.0e-3, 9.0e-3, 4.0e-3, 4.5e-3, 1.5e-3, 2.0e-3]   # displaced volume, [0, 1]
   mass_kg: [14, 18, 10, 11, 6, 6]  # optional override of the URDF masses (inertia scaled), (0, 1000]
 
-actuators:                      # MODEL.md §5; ratio (0, 1e4], efficiency (0, 1], torque (0, 1000],
+actuators:                      # doc/MODEL.md §5; ratio (0, 1e4], efficiency (0, 1], torque (0, 1000],
                                 # rated speed (0, 100], c_v [0, 10]
   ratio:                [160, 160, 160, 100, 100, 100]
   efficiency:           [0.75, 0.75, 0.75, 0.75, 0.75, 0.75]
   motor_peak_torque_nm: [3.0, 6.0, 4.0, 1.5, 1.5, 0.8]
   rated_speed_rad_s:    [0.37, 0.37, 0.37, 0.55, 0.55, 0.70]
   c_v_m3:               [0.12, 0.12, 0.12, 0.12, 0.12, 0.12]
-  torque_constant_nm_a: [0.30, 0.60, 0.40, 0.15, 0.15, 0.08]   # K_t (MODEL.md §9): peak torque / 10 A, (0, 100]
+  torque_constant_nm_a: [0.30, 0.60, 0.40, 0.15, 0.15, 0.08]   # K_t (doc/MODEL.md §9): peak torque / 10 A, (0, 100]
   no_load_factor: 1.15          # omega_0 = no_load_factor * ratio * rated_speed, [1, 10]
 
 friction:
   coulomb_nm: [5, 5, 5, 2, 2, 1]   # seal friction f_c, [0, 1e4]
 
-hydrodynamics:                  # MODEL.md §3, paper Eq. 3
+hydrodynamics:                  # doc/MODEL.md §3, paper Eq. 3
   rho_w_kg_m3: 1025             # [0, 2000]
   g_m_s2: 9.81                  # [0, 20]
   c_r: 1.1                      # [0, 10]
@@ -34,7 +34,7 @@ payload:
   mass_kg: 0                    # point mass at the tool frame, [0, 1000]; its volume_m3 [0, 1]
   volume_m3: 0
 
-oils:                           # MODEL.md §4, paper Table 3 (valid at oil_temperature.t_ref_c);
+oils:                           # doc/MODEL.md §4, paper Table 3 (valid at oil_temperature.t_ref_c);
                                 # density (0, 2000] (0 when dry), p_mpa increasing in [0, 1000],
                                 # nu_cst in (0, 1e7] (all 0: dry), beta_per_k [0, 1]
   hydraulic_22:
@@ -69,7 +69,7 @@ depth:
 
 speed_mode: limit               # limit: qd_ref = max(|qd|, qd_lim); measured: qd_ref = |qd|
 
-# The measured viscous torque (MODEL.md §9): per joint, recursive least squares on the motor
+# The measured viscous torque (doc/MODEL.md §9): per joint, recursive least squares on the motor
 # current (JOINT_MOTOR) against the model's load, for the oil's viscosity against the table's
 # and the seal friction (host/include/dexmon/estimate/viscous.hpp).
 estimation:
@@ -86,7 +86,7 @@ encoders:                       # q_rad = sign * (encoder_rad - offset_rad); off
   offset_rad: [0, 0, 0, 0, 0, 0]
   sign:       [1, 1, 1, 1, 1, 1]
 
-bus:                            # PROTOCOL.md timing
+bus:                            # doc/PROTOCOL.md timing
   sync_period_s: 0.002          # [1e-4, 1]
   joint_stale_periods: 3        # (0, 1000]
   pressure_stale_s: 0.1         # (0, 3600]
@@ -128,7 +128,7 @@ alarms:
     on_delay_s: 2.0
     off_delay_s: 1.0
     suppressed_when: [launch_recovery]
-  SENSOR_STALE:                 # a joint or the pressure stale (PROTOCOL.md timeouts); the output
+  SENSOR_STALE:                 # a joint or the pressure stale (doc/PROTOCOL.md timeouts); the output
     enabled: true               # is invalid at once, the alarm waits on_delay_s (no chattering)
     severity: warning
     on_delay_s: 0.3

@@ -1,4 +1,4 @@
-// The per-sample model (MODEL.md §1-6): spatial-vector kinematics and dynamics in world
+// The per-sample model (doc/MODEL.md §1-6): spatial-vector kinematics and dynamics in world
 // coordinates at the world origin (angular; linear), Morison quadrature, bounds, ellipsoid.
 #include "dexmon/dexterity/evaluator.hpp"
 

@@ -2,7 +2,7 @@
  * tests/py/test_sim_dynamics.py. One request a line, one answer line each, numbers as %.17g:
  *   frames q1..q6                      -> 6 x (r00 r01 r02 r10 .. r22 px py pz): link frames in base axes
  *   torque OIL CORR P_PA T_C FACTOR f_c1..f_c6 q1..q6 qd1..qd6 qdd1..qdd6
- *                                      -> τ_1..τ_6 (joint side) τ_M,1..τ_M,6 (motor shaft, MODEL.md §9)
+ *                                      -> τ_1..τ_6 (joint side) τ_M,1..τ_M,6 (motor shaft, doc/MODEL.md §9)
  * OIL is an oil name, CORR 0|1 the viscosity temperature correction; μ is the plant's
  * FACTOR·μ_table(P, T). Exit 2 on a malformed line (naming it). */
 #define _POSIX_C_SOURCE 200809L /* strtok_r */

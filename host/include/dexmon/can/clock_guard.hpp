@@ -45,7 +45,7 @@ namespace dexmon::can {
 //   kHold + 1 become ready at once). No allocation.
 class ClockGuard {
 public:
-    // Twice the HEARTBEAT period (PROTOCOL.md: 1 s): a bus with any node alive never pauses
+    // Twice the HEARTBEAT period (doc/PROTOCOL.md: 1 s): a bus with any node alive never pauses
     // longer, and a jump below it moves no timeout of the protocol's by much.
     static constexpr int64_t kMaxJumpUs = 2000000;
     static constexpr int kConfirm = 8; // frames on a new time base that make it a step

@@ -19,7 +19,7 @@ namespace dexmon::can {
 //   SO_TIMESTAMPNS 1     kernel rx time (CLOCK_REALTIME, ns) in each message's cmsg
 //   SO_RXQ_OVFL 1        the socket's cumulative drop counter in each message's cmsg
 //   bind to the interface; the interface must be IFF_UP.
-// It never calls write/send: the monitor is listen-only (PROTOCOL.md).
+// It never calls write/send: the monitor is listen-only (doc/PROTOCOL.md).
 // Link trouble: ENETDOWN / ENODEV / ENXIO from recvmmsg, POLLERR/POLLHUP, or the interface
 // found not IFF_UP (checked each second while idle) -> close, stats().interface_up = false,
 // one stderr line; reopen attempts after 100 ms, doubling to 1 s; on success

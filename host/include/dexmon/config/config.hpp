@@ -50,7 +50,7 @@ struct ActuatorsConfig {
     Arr6 motor_peak_torque_nm{};  // tau_mot_max at the motor shaft, (0, 1000]
     Arr6 rated_speed_rad_s{};     // joint-side rated speed, (0, 100]
     Arr6 c_v_m3{};                // Couette coefficient: b = c_v * mu (N m s / rad, motor side), [0, 10]
-    Arr6 torque_constant_nm_a{};  // K_t: motor torque per ampere of current (MODEL.md §9), (0, 100]
+    Arr6 torque_constant_nm_a{};  // K_t: motor torque per ampere of current (doc/MODEL.md §9), (0, 100]
     double no_load_factor = 1.15; // omega_0 = no_load_factor * I * qd_rated, [1, 10]
 };
 
@@ -96,7 +96,7 @@ enum class SpeedMode { limit, measured };
 // currents (estimate/viscous.hpp) once that estimate is confident (the table's before).
 enum class ViscositySource { table, measured };
 
-// The measured viscous torque (MODEL.md §9, estimate/viscous.hpp).
+// The measured viscous torque (doc/MODEL.md §9, estimate/viscous.hpp).
 struct EstimationConfig {
     ViscositySource viscosity_source = ViscositySource::table;
     double time_constant_s = 3.0;      // memory of the least squares, seconds of motion

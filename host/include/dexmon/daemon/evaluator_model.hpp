@@ -1,4 +1,4 @@
-// The daemon core's real model: MODEL.md's Evaluator behind the ModelPort, swapped on SIGHUP.
+// The daemon core's real model: doc/MODEL.md's Evaluator behind the ModelPort, swapped on SIGHUP.
 // Included by the programs that build a core on the model (dexmond, dexmon calibrate), not by the core.
 #pragma once
 #include <memory>
@@ -7,7 +7,7 @@
 
 namespace dexmon::daemon {
 
-// The real model: MODEL.md's Evaluator; reset() swaps in a new one (SIGHUP).
+// The real model: doc/MODEL.md's Evaluator; reset() swaps in a new one (SIGHUP).
 class EvaluatorModel final : public ModelPort {
 public:
     EvaluatorModel(const ArmModel& model, const Config& cfg) : e_(std::make_unique<Evaluator>(model, cfg)) {}

@@ -1,4 +1,4 @@
-// Dynamic dexterity of the deep-sea arm (MODEL.md, paper Eq. 2-19) at one state: kinematics,
+// Dynamic dexterity of the deep-sea arm (doc/MODEL.md, paper Eq. 2-19) at one state: kinematics,
 // dynamics, buoyancy, Morison loads, oil viscosity, torque bounds, ellipsoid, Dis, I_mean.
 //
 // Example: default model, q = (0, 30, -30, 0, 45, 0) deg at rest, hydraulic_22 at 110 MPa
@@ -82,7 +82,7 @@ struct EvalParams {
 
 EvalParams make_params(const Config& cfg); // cfg must be valid (validate()); uses cfg.oil
 
-// The joints' load of MODEL.md §9, M q̈ + N q̇ + W + g + O (joint side, N m), of a result.
+// The joints' load of doc/MODEL.md §9, M q̈ + N q̇ + W + g + O (joint side, N m), of a result.
 inline Vec6 joint_load_nm(const EvalResult& r, const Vec6& qdd_rad_s2)
 {
     return r.M * qdd_rad_s2 + r.nqd_nm + r.W_nm + r.g_nm + r.O_nm;

@@ -1,4 +1,4 @@
-// The measured viscous drag (MODEL.md §9): per joint, recursive least squares with forgetting
+// The measured viscous drag (doc/MODEL.md §9): per joint, recursive least squares with forgetting
 // on the motor-shaft residual; pooled, the oil's viscosity against the table's. Pure, no heap.
 //
 // Per joint j, from motor current i, the state (q̇, q̈) and the model's load L = M q̈ + N q̇ +

@@ -1,4 +1,4 @@
-// SYNC grouping of accepted JOINT_STATE frames into sample sets (PROTOCOL.md), staleness,
+// SYNC grouping of accepted JOINT_STATE frames into sample sets (doc/PROTOCOL.md), staleness,
 // encoder offset/sign, q-double-dot by filtered differentiation, pressure and oil temperature.
 #pragma once
 #include <array>
