@@ -27,7 +27,7 @@ typedef struct {
     size_t len;
 } log_sink_t;
 
-static int log_emit(void *ctx, int64_t t_us, const dxm_frame_t *frame)
+static int log_emit(void *ctx, int64_t t_us, const sim_frame_t *frame)
 {
     log_sink_t *s = ctx;
     if (s->len > sizeof s->buf - 64) {

@@ -78,24 +78,17 @@ static void count_fault_bits(sim_t *sim, int station, const dxm_frame_t *f)
     }
 }
 
-/* A frame leaving a station: silent / drop / crc / repeat, then the transmit queue. */
-static int to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
+/* The dexmon frame on the bus with the scenario's drop / crc / repeat applied. */
+static int dexmon_to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
 {
     int64_t t = sim->now_us;
-    int i = station ? active_event(sim, SIM_EV_SILENT, node_of_station(station), t) : -1;
-    if (i >= 0) {
-        dxm_kind_t k = dxm_classify(frame->id).kind;
-        note(&sim->result[i], t);
-        sim->result[i].by_id[k == DXM_KIND_JOINT_MOTOR ? 1 : k == DXM_KIND_HEARTBEAT ? 2 : 0]++;
-        return 0; /* the node believes it sent it */
-    }
-    count_fault_bits(sim, station, frame);
+    int i;
     if ((i = active_event(sim, SIM_EV_DROP, frame->id, t)) >= 0) {
         sim->remaining[i]--;
         note(&sim->result[i], t);
         return 0;
     }
-    dxm_frame_t f = *frame;
+    sim_frame_t f = sim_frame_from_dxm(frame);
     if ((i = active_event(sim, SIM_EV_CRC, frame->id, t)) >= 0) {
         sim->remaining[i]--;
         note(&sim->result[i], t);
@@ -112,6 +105,21 @@ static int to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
         if (rc) return rc;
     }
     return 0;
+}
+
+/* A frame leaving a station: silent / drop / crc / repeat, then the transmit queue. */
+static int to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
+{
+    int64_t t = sim->now_us;
+    int i = station ? active_event(sim, SIM_EV_SILENT, node_of_station(station), t) : -1;
+    if (i >= 0) {
+        dxm_kind_t k = dxm_classify(frame->id).kind;
+        note(&sim->result[i], t);
+        sim->result[i].by_id[k == DXM_KIND_JOINT_MOTOR ? 1 : k == DXM_KIND_HEARTBEAT ? 2 : 0]++;
+        return 0; /* the node believes it sent it */
+    }
+    count_fault_bits(sim, station, frame);
+    return dexmon_to_bus(sim, station, frame);
 }
 
 /* ---- the HAL the nodes see ------------------------------------------------------------ */
@@ -212,15 +220,30 @@ static void send_sync(sim_t *sim)
     dxm_sync_t s = {sim->sync_counter};
     dxm_frame_t f;
     dxm_pack_sync(&s, &f);
-    if (sim_bus_queue(&sim->bus, 0, &f, sim->now_us)) sim->node_errors++;
+    if (to_bus(sim, 0, &f)) sim->node_errors++;
 }
 
-static void deliver(sim_t *sim, const dxm_frame_t *f)
+static void deliver(sim_t *sim, const sim_frame_t *f)
 {
-    if (f->id != DXM_ID_SYNC) return;           /* the nodes only listen to SYNC */
-    sim_plant_sample(&sim->plant, sim->now_us); /* the drives sample where the encoders do */
+    dxm_frame_t sync;
+    if (f->id != DXM_ID_SYNC || sim_frame_to_dxm(f, &sync)) return; /* the nodes only listen to SYNC */
+    sim_plant_sample(&sim->plant, sim->now_us);                     /* the drives sample where the encoders do */
     for (int j = 0; j < SIM_JOINTS; j++)
-        call_result(sim, dxm_joint_node_on_frame(&sim->joints[j], f, (uint64_t)sim->now_us));
+        call_result(sim, dxm_joint_node_on_frame(&sim->joints[j], &sync, (uint64_t)sim->now_us));
+}
+
+/* Frames per id that reached the bus (extended ids in a short table of their own). */
+static void count_frame(sim_t *sim, const sim_frame_t *f)
+{
+    if (!f->ext) {
+        sim->frames_by_id[f->id & 0x7FF]++;
+        return;
+    }
+    int k = 0;
+    while (k < sim->n_ext_ids && sim->ext_ids[k] != f->id) k++;
+    if (k == SIM_MAX_EXT_IDS) return;
+    if (k == sim->n_ext_ids) sim->ext_ids[sim->n_ext_ids++] = f->id;
+    sim->ext_frames[k]++;
 }
 
 static void tick(sim_t *sim)
@@ -291,9 +314,9 @@ int sim_run(sim_t *sim, const sim_scenario_t *sc, sim_emit_fn emit, void *emit_c
         } else if (sim->bus.in_flight >= 0 && sim->bus.end_us <= t_other) {
             if (sim->bus.end_us > end) break;
             sim->now_us = sim->bus.end_us;
-            dxm_frame_t f;
+            sim_frame_t f;
             sim_bus_complete(&sim->bus, &f);
-            sim->frames_by_id[f.id & 0x7FF]++;
+            count_frame(sim, &f);
             if (emit && emit(emit_ctx, sim->now_us, &f) < 0) return SIM_ERR_IO;
             deliver(sim, &f);
             continue;
@@ -313,12 +336,12 @@ int sim_run(sim_t *sim, const sim_scenario_t *sc, sim_emit_fn emit, void *emit_c
     return sim->bus.overflows ? SIM_ERR_BUS : SIM_OK;
 }
 
-int sim_format_candump(char *buf, int64_t epoch_us, int64_t t_us, const char *iface, const dxm_frame_t *frame)
+int sim_format_candump(char *buf, int64_t epoch_us, int64_t t_us, const char *iface, const sim_frame_t *frame)
 {
     static const char hex[] = "0123456789ABCDEF";
     int64_t t = epoch_us + t_us;
-    int n = sprintf(buf, "(%lld.%06lld) %s %03X#", (long long)(t / 1000000), (long long)(t % 1000000), iface,
-                    (unsigned)frame->id);
+    int n = sprintf(buf, frame->ext ? "(%lld.%06lld) %s %08X#" : "(%lld.%06lld) %s %03X#", (long long)(t / 1000000),
+                    (long long)(t % 1000000), iface, (unsigned)frame->id);
     for (int i = 0; i < frame->dlc && i < 8; i++) {
         buf[n++] = hex[frame->data[i] >> 4];
         buf[n++] = hex[frame->data[i] & 15];

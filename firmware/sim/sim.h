@@ -16,10 +16,12 @@
 
 /* Receives every frame when it has been sent on the bus (t_us: sim time of its last bit).
  * Return 0 to go on; a negative value stops sim_run with SIM_ERR_IO. */
-typedef int (*sim_emit_fn)(void *ctx, int64_t t_us, const dxm_frame_t *frame);
+typedef int (*sim_emit_fn)(void *ctx, int64_t t_us, const sim_frame_t *frame);
 
 /* Raw encoder reading at joint angle 0 (node cfg.encoder_offset_counts), per joint. */
 extern const uint32_t sim_encoder_offset_counts[SIM_JOINTS];
+
+#define SIM_MAX_EXT_IDS 32 /* distinct extended ids counted */
 
 struct sim;
 typedef struct {
@@ -49,8 +51,11 @@ typedef struct sim {
     uint8_t sync_counter; /* last SYNC counter sent (1..240) */
     int next_motion_event;
     sim_event_result_t result[SIM_MAX_EVENTS];
-    uint32_t remaining[SIM_MAX_EVENTS];        /* CRC/DROP/REPEAT: frames still to take */
-    uint64_t frames_by_id[0x800];              /* frames that reached the bus */
+    uint32_t remaining[SIM_MAX_EVENTS];   /* CRC/DROP/REPEAT: frames still to take */
+    uint64_t frames_by_id[0x800];         /* standard frames that reached the bus */
+    uint32_t ext_ids[SIM_MAX_EXT_IDS];    /* extended ids seen, in order of first sight */
+    uint64_t ext_frames[SIM_MAX_EXT_IDS]; /* their frame counts */
+    int n_ext_ids;
     uint32_t encoder_fault_frames[SIM_JOINTS]; /* all JOINT_STATE with encoder_fault */
     uint32_t sensor_fault_frames;              /* all PRESSURE with sensor_fault */
     uint32_t node_errors;                      /* node calls that returned an error */
@@ -69,8 +74,9 @@ int sim_run(sim_t *sim, const sim_scenario_t *sc, sim_emit_fn emit, void *emit_c
 int sim_write_expected(const sim_t *sim, FILE *out, const char *log_name);
 
 /* Format one frame as a candump -l line "(sssssssss.uuuuuu) can0 181#0011223344556677\n"
- * at epoch_us + t_us into buf (at least 64 bytes); returns its length. */
-int sim_format_candump(char *buf, int64_t epoch_us, int64_t t_us, const char *iface, const dxm_frame_t *frame);
+ * (an extended id with 8 hex digits, 1C0A1001#...) at epoch_us + t_us into buf (at least
+ * 64 bytes); returns its length. */
+int sim_format_candump(char *buf, int64_t epoch_us, int64_t t_us, const char *iface, const sim_frame_t *frame);
 
 #define SIM_LOG_EPOCH_US 1765000000000000LL /* 1765000000.000000 s */
 

@@ -17,6 +17,19 @@ static void write_plant(const sim_scenario_t *sc, FILE *out)
     fprintf(out, " current_noise_a=%.9g\n", sc->current_noise_a);
 }
 
+/* Extended ids in increasing order, 8 hex digits as candump writes them. */
+static void write_ext_ids(const sim_t *sim, FILE *out)
+{
+    uint32_t last = 0;
+    for (int done = 0; done < sim->n_ext_ids; done++) {
+        int best = -1;
+        for (int k = 0; k < sim->n_ext_ids; k++)
+            if ((done == 0 || sim->ext_ids[k] > last) && (best < 0 || sim->ext_ids[k] < sim->ext_ids[best])) best = k;
+        last = sim->ext_ids[best];
+        fprintf(out, "frames_id id=0x%08X n=%" PRIu64 "\n", last, sim->ext_frames[best]);
+    }
+}
+
 int sim_write_expected(const sim_t *sim, FILE *out, const char *log_name)
 {
     const sim_scenario_t *sc = sim->sc;
@@ -28,9 +41,11 @@ int sim_write_expected(const sim_t *sim, FILE *out, const char *log_name)
     write_plant(sc, out);
     uint64_t total = 0;
     for (int id = 0; id < 0x800; id++) total += sim->frames_by_id[id];
+    for (int k = 0; k < sim->n_ext_ids; k++) total += sim->ext_frames[k];
     fprintf(out, "frames %" PRIu64 "\n", total);
     for (int id = 0; id < 0x800; id++)
         if (sim->frames_by_id[id]) fprintf(out, "frames_id id=0x%03X n=%" PRIu64 "\n", id, sim->frames_by_id[id]);
+    write_ext_ids(sim, out);
     for (int i = 0; i < sc->n_events; i++) {
         const sim_event_t *ev = &sc->events[i];
         const sim_event_result_t *r = &sim->result[i];

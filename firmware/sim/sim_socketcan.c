@@ -55,7 +55,7 @@ int sim_socketcan_open(sim_socketcan_t *out, const char *iface, double speed)
     return 0;
 }
 
-int sim_socketcan_emit(void *ctx, int64_t t_us, const dxm_frame_t *frame)
+int sim_socketcan_emit(void *ctx, int64_t t_us, const sim_frame_t *frame)
 {
     sim_socketcan_t *s = ctx;
     int64_t due = s->start_ns + (int64_t)((double)t_us * 1000.0 / s->speed);
@@ -66,7 +66,7 @@ int sim_socketcan_emit(void *ctx, int64_t t_us, const dxm_frame_t *frame)
     }
     struct can_frame cf;
     memset(&cf, 0, sizeof cf);
-    cf.can_id = frame->id;
+    cf.can_id = frame->ext ? (frame->id & CAN_EFF_MASK) | CAN_EFF_FLAG : frame->id;
     cf.can_dlc = frame->dlc;
     memcpy(cf.data, frame->data, frame->dlc);
     for (;;) {

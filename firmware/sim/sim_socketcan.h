@@ -5,7 +5,7 @@
 
 #include <stdint.h>
 
-#include "dxm_frames.h"
+#include "sim_bus.h"
 
 typedef struct {
     int fd;
@@ -18,7 +18,7 @@ typedef struct {
 /* Open and bind a raw CAN socket on iface. 0, or -errno (message to stderr names iface). */
 int sim_socketcan_open(sim_socketcan_t *out, const char *iface, double speed);
 /* sim_emit_fn: wait until start + t_us / speed, then write the frame. */
-int sim_socketcan_emit(void *ctx, int64_t t_us, const dxm_frame_t *frame);
+int sim_socketcan_emit(void *ctx, int64_t t_us, const sim_frame_t *frame);
 void sim_socketcan_close(sim_socketcan_t *s);
 
 #endif

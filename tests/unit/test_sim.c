@@ -379,16 +379,18 @@ typedef struct {
 } digest_t;
 static digest_t d1, d2;
 
-static int digest_emit(void *ctx, int64_t t_us, const dxm_frame_t *frame)
+static int digest_emit(void *ctx, int64_t t_us, const sim_frame_t *frame)
 {
     digest_t *d = ctx;
     char line[64];
     int n = sim_format_candump(line, SIM_LOG_EPOCH_US, t_us, "can0", frame);
     for (int i = 0; i < n; i++) d->hash = (d->hash ^ (uint8_t)line[i]) * 0x100000001B3ull;
     d->frames++;
+    if (frame->ext) return 0;
     d->by_id[frame->id]++;
-    if (dxm_kind_protected(dxm_classify(frame->id).kind) && frame->data[7] != dxm_frame_crc(frame))
-        d->bad_crc[frame->id]++;
+    dxm_frame_t f;
+    assert_int_equal(sim_frame_to_dxm(frame, &f), 0);
+    if (dxm_kind_protected(dxm_classify(f.id).kind) && f.data[7] != dxm_frame_crc(&f)) d->bad_crc[f.id]++;
     return 0;
 }
 
@@ -447,37 +449,46 @@ static void test_sim_faults_counted(void **state)
 static void test_sim_bus_timing(void **state)
 {
     (void)state;
-    /* a data frame takes 47 + 8 dlc bits plus at most (34 + 8 dlc - 1) / 4 stuff bits */
-    static const dxm_frame_t frames[] = {
-        {0x080, 1, {0x01}},
-        {0x000, 8, {0}},
-        {0x7FF, 8, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}},
-        {0x181, 8, {0x00, 0x00, 0x04, 0x00, 0x39, 0x30, 0x23, 0xC9}},
-        {0x700, 0, {0}},
+    /* a data frame takes 47 + 8 dlc bits plus at most (34 + 8 dlc - 1) / 4 stuff bits; an
+     * extended one 67 + 8 dlc plus at most (54 + 8 dlc - 1) / 4 */
+    static const sim_frame_t frames[] = {
+        {0x080, 1, {0x01}, 0},
+        {0x000, 8, {0}, 0},
+        {0x7FF, 8, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}, 0},
+        {0x181, 8, {0x00, 0x00, 0x04, 0x00, 0x39, 0x30, 0x23, 0xC9}, 0},
+        {0x700, 0, {0}, 0},
+        {0x1C0AF001, 1, {0x01}, 1},
+        {0x00000000, 8, {0}, 1},
+        {0x1FFFFFFF, 8, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}, 1},
     };
     for (size_t i = 0; i < N(frames); i++) {
         int bits = sim_bus_frame_bits(&frames[i]);
-        int lo = 47 + 8 * frames[i].dlc, hi = lo + (34 + 8 * frames[i].dlc - 1) / 4;
+        int base = frames[i].ext ? 67 : 47, stuffable = frames[i].ext ? 54 : 34;
+        int lo = base + 8 * frames[i].dlc, hi = lo + (stuffable + 8 * frames[i].dlc - 1) / 4;
         if (bits < lo || bits > hi) fail_msg("frame %zu: %d bits, want %d..%d", i, bits, lo, hi);
     }
+    assert_true(sim_bus_frame_bits(&frames[6]) > 67 + 64 + 15);
     /* all-zero and all-one payloads are stuffed hardest: more bits than a mixed one */
     assert_true(sim_bus_frame_bits(&frames[1]) > 47 + 64 + 10);
     /* arbitration: the lowest id among the queue heads goes first */
     sim_bus_t bus;
     sim_bus_init(&bus, 1000000);
-    dxm_frame_t a = {0x700, 1, {5}}, b = {0x181, 8, {0}}, c = {0x080, 1, {1}}, out;
-    assert_int_equal(sim_bus_queue(&bus, 3, &a, 0), 0);
-    assert_int_equal(sim_bus_queue(&bus, 1, &b, 0), 0);
-    assert_int_equal(sim_bus_queue(&bus, 0, &c, 0), 0);
-    static const uint16_t want[] = {0x080, 0x181, 0x700};
+    /* an extended id competes with its 11 base bits (0x1C0A1001 >> 18 = 0x702) and loses to a
+     * standard frame with the same base (RTR 0 against SRR 1) */
+    sim_frame_t a = {0x700, 1, {5}, 0}, b = {0x181, 8, {0}, 0}, c = {0x080, 1, {1}, 0}, out;
+    sim_frame_t e = {0x1C0A1001, 8, {0}, 1}, f = {0x702, 1, {0}, 0}, g = {0x703, 1, {0}, 0};
+    const sim_frame_t *queued[] = {&a, &b, &c, &e, &f, &g};
+    static const int station[] = {3, 1, 0, 2, 4, 5};
+    for (size_t i = 0; i < N(queued); i++) assert_int_equal(sim_bus_queue(&bus, station[i], queued[i], 0), 0);
+    const sim_frame_t *want[] = {&c, &b, &a, &f, &e, &g};
     int64_t t = 0;
     for (size_t i = 0; i < N(want); i++) {
         assert_true(sim_bus_pending(&bus));
         sim_bus_begin(&bus, t);
-        assert_true(bus.end_us - t == sim_bus_frame_bits(i == 0 ? &c : i == 1 ? &b : &a)); /* 1 us a bit */
+        assert_true(bus.end_us - t == sim_bus_frame_bits(want[i])); /* 1 us a bit */
         t = bus.end_us;
         sim_bus_complete(&bus, &out);
-        assert_int_equal(out.id, want[i]);
+        assert_true(out.id == want[i]->id && out.ext == want[i]->ext);
     }
     assert_false(sim_bus_pending(&bus));
     /* a full queue refuses */
