@@ -2,8 +2,8 @@
 # pressure tank. Library libdxm_sim.a for the unit tests; `make recordings` regenerates tests/data.
 SIM_LIB_SRCS := firmware/sim/sim.c firmware/sim/sim_bus.c firmware/sim/sim_dyn.c \
                 firmware/sim/sim_kin.c firmware/sim/sim_oil.c firmware/sim/sim_plant.c \
-                firmware/sim/sim_report.c firmware/sim/sim_rng.c firmware/sim/sim_scenario.c \
-                firmware/sim/sim_socketcan.c
+                firmware/sim/sim_proto.c firmware/sim/sim_report.c firmware/sim/sim_rng.c \
+                firmware/sim/sim_scenario.c firmware/sim/sim_socketcan.c
 SIM_LIB := $(OUT)/lib/libdxm_sim.a
 SIM_BIN := $(OUT)/bin/dexmon-sim
 INCLUDE_DIRS += firmware/sim

@@ -13,10 +13,11 @@
 
 static const char usage[] =
     "usage: dexmon-sim SCENARIO (--log FILE|- | --iface IFACE) [--speed X] [--seed N]\n"
-    "                  [--duration S] [--expected FILE] [--quiet]\n"
+    "                  [--duration S] [--protocol P] [--expected FILE] [--quiet]\n"
     "  --log FILE      candump -l log (timestamps from 1765000000.000000, interface can0)\n"
     "  --iface IFACE   write to a SocketCAN interface in real time (--speed X: X times faster)\n"
     "  --seed N        override the scenario's seed;  --duration S  override duration_s\n"
+    "  --protocol P    override the scenario's protocol: dexmon, canopen or vendor\n"
     "  --expected FILE what was injected (counts per fault event), see firmware/sim/README.md\n"
     "each option at most once, none with an empty value\n"
     "exit status: 0 done, 1 run-time failure, 2 bad arguments or scenario file\n";
@@ -82,7 +83,7 @@ int main(int argc, char **argv)
     static sim_scenario_t sc;
     static sim_t sim;
     static log_sink_t log_sink;
-    const char *scenario = NULL, *log_path = NULL, *iface = NULL, *expected = NULL;
+    const char *scenario = NULL, *log_path = NULL, *iface = NULL, *expected = NULL, *protocol = NULL;
     double speed = 1.0, seed = -1, duration = -1;
     int quiet = 0;
     unsigned seen = 0;
@@ -114,6 +115,14 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--duration") == 0) {
             if (once(&seen, 32, a, NULL) || parse_number(a, v, 1e-3, 1e6, &duration)) return 2;
             i++;
+        } else if (strcmp(a, "--protocol") == 0 && v) {
+            if (once(&seen, 128, a, v)) return 2;
+            if (sim_proto_from_name(v) < 0) {
+                fprintf(stderr, "dexmon-sim: --protocol: expected dexmon, canopen or vendor, got '%s'\n", v);
+                return 2;
+            }
+            protocol = v;
+            i++;
         } else if (strcmp(a, "--quiet") == 0) {
             if (once(&seen, 64, a, NULL)) return 2;
             quiet = 1;
@@ -141,6 +150,11 @@ int main(int argc, char **argv)
     }
     if (seed >= 0) sc.seed = (uint64_t)seed;
     if (duration > 0) sc.duration_us = (int64_t)llround(duration * 1e6);
+    if (protocol) sc.protocol = (sim_proto_t)sim_proto_from_name(protocol);
+    if (sim_scenario_check_protocol(&sc, scenario, err, sizeof err)) {
+        fprintf(stderr, "dexmon-sim: %s (--protocol %s)\n", err, protocol);
+        return 2;
+    }
 
     int rc;
     sim_socketcan_t can;

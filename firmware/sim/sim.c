@@ -107,10 +107,14 @@ static int dexmon_to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
     return 0;
 }
 
-/* A frame leaving a station: silent / drop / crc / repeat, then the transmit queue. */
+/* A frame leaving a station: silent, then (dexmon) drop / crc / repeat or the frames of the
+ * scenario's protocol, then the transmit queue. The translation runs for a silent node too:
+ * the node runs on, and so do its drive state, counters and EMCY state. */
 static int to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
 {
     int64_t t = sim->now_us;
+    sim_frame_t out[SIM_PROTO_MAX_OUT];
+    int n = sim->sc->protocol == SIM_PROTO_DEXMON ? 0 : sim_proto_translate(sim->sc->protocol, &sim->proto, frame, out);
     int i = station ? active_event(sim, SIM_EV_SILENT, node_of_station(station), t) : -1;
     if (i >= 0) {
         dxm_kind_t k = dxm_classify(frame->id).kind;
@@ -119,7 +123,12 @@ static int to_bus(sim_t *sim, int station, const dxm_frame_t *frame)
         return 0; /* the node believes it sent it */
     }
     count_fault_bits(sim, station, frame);
-    return dexmon_to_bus(sim, station, frame);
+    if (sim->sc->protocol == SIM_PROTO_DEXMON) return dexmon_to_bus(sim, station, frame);
+    for (int k = 0; k < n; k++) {
+        int rc = sim_bus_queue(&sim->bus, station, &out[k], t);
+        if (rc) return rc;
+    }
+    return 0;
 }
 
 /* ---- the HAL the nodes see ------------------------------------------------------------ */

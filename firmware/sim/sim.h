@@ -11,6 +11,7 @@
 #include "dxm_pressure_node.h"
 #include "sim_bus.h"
 #include "sim_plant.h"
+#include "sim_proto.h"
 #include "sim_rng.h"
 #include "sim_scenario.h"
 
@@ -21,7 +22,7 @@ typedef int (*sim_emit_fn)(void *ctx, int64_t t_us, const sim_frame_t *frame);
 /* Raw encoder reading at joint angle 0 (node cfg.encoder_offset_counts), per joint. */
 extern const uint32_t sim_encoder_offset_counts[SIM_JOINTS];
 
-#define SIM_MAX_EXT_IDS 32 /* distinct extended ids counted */
+#define SIM_MAX_EXT_IDS 32 /* distinct extended ids counted (the vendor bus has 13) */
 
 struct sim;
 typedef struct {
@@ -33,7 +34,8 @@ typedef struct {
 typedef struct {
     uint32_t applied;          /* CRC/DROP/REPEAT: frames affected; SYNC_MISSING: SYNCs not sent;
                                 *_FAULT: frames sent with the fault bit; SILENT: frames kept off */
-    uint32_t by_id[3];         /* SILENT: 0 JOINT_STATE or PRESSURE, 1 JOINT_MOTOR, 2 HEARTBEAT */
+    uint32_t by_id[3];         /* SILENT: 0 JOINT_STATE or PRESSURE, 1 JOINT_MOTOR, 2 HEARTBEAT
+                                * (the node's own frames, whatever the bus protocol makes of them) */
     int64_t first_us, last_us; /* first and last affected frame or SYNC time, -1 if none */
 } sim_event_result_t;
 
@@ -52,6 +54,7 @@ typedef struct sim {
     int next_motion_event;
     sim_event_result_t result[SIM_MAX_EVENTS];
     uint32_t remaining[SIM_MAX_EVENTS];   /* CRC/DROP/REPEAT: frames still to take */
+    sim_proto_state_t proto;              /* the bus protocol's translation state */
     uint64_t frames_by_id[0x800];         /* standard frames that reached the bus */
     uint32_t ext_ids[SIM_MAX_EXT_IDS];    /* extended ids seen, in order of first sight */
     uint64_t ext_frames[SIM_MAX_EXT_IDS]; /* their frame counts */

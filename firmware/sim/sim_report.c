@@ -17,7 +17,7 @@ static void write_plant(const sim_scenario_t *sc, FILE *out)
     fprintf(out, " current_noise_a=%.9g\n", sc->current_noise_a);
 }
 
-/* Extended ids in increasing order, 8 hex digits as candump writes them. */
+/* Extended ids (vendor protocol) in increasing order, 8 hex digits as candump writes them. */
 static void write_ext_ids(const sim_t *sim, FILE *out)
 {
     uint32_t last = 0;
@@ -39,6 +39,7 @@ int sim_write_expected(const sim_t *sim, FILE *out, const char *log_name)
     fprintf(out, "epoch_s %lld.%06lld\n", SIM_LOG_EPOCH_US / 1000000, SIM_LOG_EPOCH_US % 1000000);
     fprintf(out, "duration_s %.6f\n", sec(sc->duration_us));
     write_plant(sc, out);
+    if (sc->protocol != SIM_PROTO_DEXMON) fprintf(out, "protocol %s\n", sim_proto_name(sc->protocol));
     uint64_t total = 0;
     for (int id = 0; id < 0x800; id++) total += sim->frames_by_id[id];
     for (int k = 0; k < sim->n_ext_ids; k++) total += sim->ext_frames[k];

@@ -261,8 +261,14 @@ static const struct {
     {"current_noise_a", 0, 1, 1, offsetof(sim_scenario_t, current_noise_a)},
     {"torque_constant_scale", 0.5, 2, 1, offsetof(sim_scenario_t, torque_constant_scale)},
 };
-static const char *const other_keys[] = {
-    "duration_s", "seed", "sync_period_us", "tick_us", "bitrate_bps", "oil", "viscosity_temperature_correction"};
+static const char *const other_keys[] = {"duration_s",
+                                         "seed",
+                                         "sync_period_us",
+                                         "tick_us",
+                                         "bitrate_bps",
+                                         "protocol",
+                                         "oil",
+                                         "viscosity_temperature_correction"};
 
 static int is_value_key(const char *key)
 {
@@ -304,6 +310,12 @@ static int parse_value_key(const ctx_t *c, sim_scenario_t *sc, const char *key, 
         rc = get_uint(c, v, key, 10000, 100000000, &u);
         sc->bitrate_bps = (uint32_t)u;
         return rc;
+    }
+    if (strcmp(key, "protocol") == 0) {
+        int proto = sim_proto_from_name(v);
+        if (proto < 0) return fail(c, SIM_ERR_RANGE, key, "unknown protocol '%s' (dexmon, canopen, vendor)", v);
+        sc->protocol = (sim_proto_t)proto;
+        return SIM_OK;
     }
     if (strcmp(key, "oil") == 0) {
         int oil = sim_oil_from_name(v);
@@ -385,6 +397,19 @@ int sim_scenario_parse(sim_scenario_t *sc, const char *text, const char *file_na
         if (rc) return rc;
         p += len;
         if (*p == '\n') p++;
+    }
+    return sim_scenario_check_protocol(sc, c.file, err, err_len);
+}
+
+int sim_scenario_check_protocol(const sim_scenario_t *sc, const char *file_name, char *err, size_t err_len)
+{
+    if (sc->protocol == SIM_PROTO_DEXMON) return SIM_OK;
+    for (int i = 0; i < sc->n_events; i++) {
+        const sim_event_t *ev = &sc->events[i];
+        if (ev->kind != SIM_EV_CRC && ev->kind != SIM_EV_DROP && ev->kind != SIM_EV_REPEAT) continue;
+        ctx_t c = {file_name ? file_name : "<scenario>", ev->line, err, err_len};
+        return fail(&c, SIM_ERR_RANGE, "can_id", "%s names a frame of the dexmon protocol; not with protocol %s",
+                    event_names[ev->kind], sim_proto_name(sc->protocol));
     }
     return SIM_OK;
 }

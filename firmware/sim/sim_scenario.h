@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "sim_oil.h"
+#include "sim_proto.h"
 
 #define SIM_MAX_POINTS 64
 #define SIM_MAX_EVENTS 256
@@ -64,6 +65,7 @@ typedef struct {
     int64_t sync_period_us;
     int64_t tick_us;
     uint32_t bitrate_bps;
+    sim_proto_t protocol; /* the frames the arm puts on its bus */
     sim_oil_t oil;
     int viscosity_temp_correction;
     double encoder_noise_counts; /* standard deviation of the encoder reading */
@@ -87,6 +89,11 @@ void sim_scenario_defaults(sim_scenario_t *sc);
 /* Parse scenario text (NUL-terminated) into sc (starting from the defaults). On error,
  * err receives "<file_name>:<line>: field '<field>': <what>" and the error is returned. */
 int sim_scenario_parse(sim_scenario_t *sc, const char *text, const char *file_name, char *err, size_t err_len);
+/* The scenario's events against its protocol: crc, drop and repeat name frames of the arm's
+ * own protocol, so they need protocol dexmon. SIM_ERR_RANGE with "<file_name>:<line>: field
+ * 'can_id': ..." naming the first such event otherwise (sim_scenario_parse calls it; call it
+ * again after changing sc->protocol). */
+int sim_scenario_check_protocol(const sim_scenario_t *sc, const char *file_name, char *err, size_t err_len);
 /* Read and parse a file; SIM_ERR_IO if it cannot be opened or read, is not a regular file
  * (a device, FIFO or directory is refused before a byte is read) or is larger than
  * SIM_SCENARIO_MAX_BYTES (the message names the file). */

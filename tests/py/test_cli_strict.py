@@ -12,6 +12,7 @@ OUT = os.environ.get("OUT", "build/default")
 BIN = os.path.join(ROOT, OUT, "bin")
 LOG = os.path.join(ROOT, "tests", "data", "bad_logs", "mixed.log")
 SCENARIO = os.path.join(ROOT, "tests", "data", "tank_synthetic.scenario")
+FAULTS = os.path.join(ROOT, "tests", "data", "faults.scenario")  # its first crc event on line 20
 Q = "0,30,-30,0,45,0"
 
 CASES = [
@@ -44,6 +45,13 @@ CASES = [
     ("sim_seed_twice", ["dexmon-sim", SCENARIO, "--log", "-", "--seed", "1", "--seed", "2"],
      "dexmon-sim: --seed given twice (each option at most once)"),
     ("sim_quiet_twice", ["dexmon-sim", SCENARIO, "--log", "-", "--quiet", "--quiet"], "dexmon-sim: --quiet given twice (each option at most once)"),
+    ("sim_protocol_twice", ["dexmon-sim", SCENARIO, "--log", "-", "--protocol", "vendor", "--protocol", "vendor"],
+     "dexmon-sim: --protocol given twice (each option at most once)"),
+    ("sim_protocol_unknown", ["dexmon-sim", SCENARIO, "--log", "-", "--protocol", "ethercat"],
+     "dexmon-sim: --protocol: expected dexmon, canopen or vendor, got 'ethercat'"),
+    ("sim_protocol_with_crc_event", ["dexmon-sim", FAULTS, "--log", "-", "--protocol", "canopen"],
+     f"dexmon-sim: {FAULTS}:20: field 'can_id': crc names a frame of the dexmon protocol; not with protocol "
+     "canopen (--protocol canopen)"),
 ]
 
 

@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -71,6 +72,11 @@ static void test_sim_scenario_errors(void **state)
         {"at 1 dash 0 0 0 1\n", SIM_ERR_RANGE, "field 'dx'"},
         {"at 1 move 0 30 -30 0 45 0 1.5\n", SIM_ERR_RANGE, "field 'speed_fraction'"},
         {"at 1 move 0 30 -95 0 45 0\n", SIM_ERR_RANGE, "field 'q3_deg'"},
+        /* the bus protocol: crc/drop/repeat name dexmon frames, wherever the key stands */
+        {"protocol ethercat\n", SIM_ERR_RANGE, "s.txt:1: field 'protocol': unknown protocol 'ethercat'"},
+        {"at 1 crc 0x181 1\nprotocol canopen\n", SIM_ERR_RANGE,
+         "s.txt:1: field 'can_id': crc names a frame of the dexmon protocol; not with protocol canopen"},
+        {"protocol vendor\n\nat 1 drop 0x181 1\n", SIM_ERR_RANGE, "s.txt:3: field 'can_id': drop names"},
         /* the plant's truth */
         {"viscosity_factor 0\n", SIM_ERR_RANGE, "s.txt:1: field 'viscosity_factor': 0 is outside [0.1, 10]"},
         {"\nviscosity_factor 1.4x\n", SIM_ERR_SYNTAX, "s.txt:2: field 'viscosity_factor': expected a number"},
@@ -512,6 +518,131 @@ static void test_sim_fast_sync(void **state)
     assert_int_equal(d1.by_id[0x186], 999);
 }
 
+/* ---- bus protocols ---- */
+
+typedef struct {
+    const char *in;   /* dexmon frame, id#hex */
+    const char *want; /* the protocol's frames, space-separated id#hex (8-digit id: extended) */
+} proto_case_t;
+
+static void parse_frame(const char *text, sim_frame_t *f)
+{
+    memset(f, 0, sizeof *f);
+    const char *hash = strchr(text, '#');
+    assert_non_null(hash);
+    f->ext = hash - text == 8;
+    f->id = (uint32_t)strtoul(text, NULL, 16);
+    for (const char *p = hash + 1; p[0] && p[0] != ' ' && p[1]; p += 2) {
+        unsigned byte;
+        assert_int_equal(sscanf(p, "%2x", &byte), 1);
+        f->data[f->dlc++] = (uint8_t)byte;
+    }
+}
+
+/* Feed the frames one after the other through one translation state; each gives `want`. */
+static void check_proto(sim_proto_t proto, const proto_case_t *cases, size_t n)
+{
+    sim_proto_state_t st;
+    memset(&st, 0, sizeof st);
+    for (size_t i = 0; i < n; i++) {
+        sim_frame_t in, out[SIM_PROTO_MAX_OUT];
+        parse_frame(cases[i].in, &in);
+        dxm_frame_t dx;
+        assert_int_equal(sim_frame_to_dxm(&in, &dx), 0);
+        if (dxm_kind_protected(dxm_classify(dx.id).kind)) dxm_frame_seal(&dx);
+        int got = sim_proto_translate(proto, &st, &dx, out);
+        char text[256] = "", line[64];
+        for (int k = 0; k < got; k++) {
+            int len = sim_format_candump(line, 0, 0, "x", &out[k]);
+            line[len - 1] = '\0';
+            snprintf(text + strlen(text), sizeof text - strlen(text), "%s%s", k ? " " : "", strstr(line, "x ") + 2);
+        }
+        if (strcmp(text, cases[i].want) != 0)
+            fail_msg("%s %s: got '%s', want '%s'", sim_proto_name(proto), cases[i].in, text, cases[i].want);
+    }
+}
+
+static void test_sim_proto_canopen(void **state)
+{
+    (void)state;
+    /* worked by hand (README.md "Bus protocols"): joint 1 at 262144 counts (pi/2) and 0.5 rad/s
+     * (5000 = 0x1388): 0x6064 = 262144 * 160 = 41943040 = 0x02800000 increments, 0x606C =
+     * 0.5 * 160 * 2^20 / 2pi = 13350884.3 -> 13350884 = 0x00CBB7E4 inc/s; the statusword walks
+     * switch on disabled 0x0250, ready 0x0231, switched on 0x0233 to operation enabled 0x0237.
+     * An encoder fault: EMCY 0x7305 (register 0x21, joint 1, SYNC counter 7) and FAULT 0x0218,
+     * then error reset 0x0000 and switch on disabled again. JOINT_MOTOR 1234 mA: 1234 / 5 A =
+     * 246.8 -> 247 per mille (0x00F7), torque 0.3 N m/A * 1.234 A / 1.5 N m -> 247 too. PRESSURE
+     * 100000 kPa, 46.00 degC: 0x9130.1 = 100000 (0.01 bar), .2 = 46000 (0.001 degC). */
+    static const proto_case_t cases[] = {
+        {"080#07", "080#07"},
+        {"181#0000040088132000", "181#500200008002 381#E4B7CB00"},
+        {"181#0000040088132100", "181#310200008002 381#E4B7CB00"},
+        {"181#0000040088132200", "181#330200008002 381#E4B7CB00"},
+        {"181#0000040088132300", "181#370200008002 381#E4B7CB00"},
+        {"181#0000040088133400", "081#0573210107000000 181#180200008002 381#E4B7CB00"},
+        {"181#0000040088132500", "081#0000000107000000 181#500200008002 381#E4B7CB00"},
+        {"281#D2047B00C5010500", "281#F700F700"},
+        {"190#A0860100F8110700", "190#A0860100B0B30000 290#0000"},
+        {"701#05", "701#05"},
+        {"7FF#00", ""},
+    };
+    check_proto(SIM_PROTO_CANOPEN, cases, N(cases));
+    assert_int_equal(sim_co_gear_ratio(3), 100);
+    assert_int_equal(sim_co_rated_torque_mnm(1), 3000); /* 6 N m / 10 A * 5 A */
+}
+
+static void test_sim_proto_vendor(void **state)
+{
+    (void)state;
+    /* worked by hand: 90 deg = float 0x42B40000; 0.5 rad/s = 28.648 deg/s / 0.002 = 14323.9 ->
+     * 14324 = 0x37F4; byte 6 ACTIVE (2) << 4; byte 7 counter << 4 | XOR of the 15 nibbles
+     * before (4 ^ 2 ^ B ^ 4 ^ 3 ^ 7 ^ F ^ 4 ^ 2 = 4; counter 1: 5). Encoder fault:
+     * FAULT (3) << 4 | enc_fault 0x08 (checksum 6 ^ 3 ^ 8 ^ 2 = F). JOINT_MOTOR 1234 mA = 2468 half-mA (0x09A4), torque
+     * 0.3702 N m (float 0x3EBD8ADB), 45.3 degC + 50 -> 95 (0x5F). PRESSURE 100000 kPa: page 1
+     * 100000 + 101.325 -> 100101 = 0x018705; 46.00 degC: page 2 4600 + 27315 = 31915 = 0x7CAB. */
+    static const proto_case_t cases[] = {
+        {"080#07", "080#07"},
+        {"181#0000040088132000", "1C0A1001#42B4000037F42004"},
+        {"181#0000040088132100", "1C0A1001#42B4000037F42015"},
+        {"181#0000040088133400", "1C0A1001#42B4000037F4382F"},
+        {"281#D2047B00C5010500", "4A1#A409DB8ABD3E5F"},
+        {"190#A0860100F8110700", "5F0#0101870500000000 5F0#027CAB0000000000"},
+        {"701#00", "1C0AF001#00"},
+        {"710#05", "1C0AF010#01"},
+    };
+    check_proto(SIM_PROTO_VENDOR, cases, N(cases));
+}
+
+/* The same scenario in the three protocols: the same plant (its largest currents), the same
+ * SYNCs; per SYNC a TPDO1 and TPDO3 (canopen) or a JNTn_STATE (vendor) from every joint. */
+static void test_sim_proto_run(void **state)
+{
+    (void)state;
+    static const char *const text = "duration_s 3\nseed 11\npressure 0 0.01\npressure 1 45\n"
+                                    "at 0.5 dash 1 0 0 0.5\nat 1.2 move 10 40 -20 5 50 10\n";
+    double max_current[SIM_PROTO_COUNT][SIM_JOINTS];
+    for (int p = 0; p < SIM_PROTO_COUNT; p++) {
+        assert_int_equal(sim_scenario_parse(&sc, text, "run.txt", err, sizeof err), SIM_OK);
+        sc.protocol = (sim_proto_t)p;
+        memset(&d1, 0, sizeof d1);
+        assert_int_equal(sim_run(&sim, &sc, digest_emit, &d1), SIM_OK);
+        memcpy(max_current[p], sim.plant.max_current_a, sizeof max_current[p]);
+        assert_int_equal(d1.by_id[0x080], 1499);
+        if (p == SIM_PROTO_CANOPEN) {
+            assert_int_equal(d1.by_id[0x181], 1499);
+            assert_int_equal(d1.by_id[0x386], 1499);
+            assert_int_equal(d1.by_id[0x283], 149);
+            assert_int_equal(d1.by_id[0x290], 150);
+        } else if (p == SIM_PROTO_VENDOR) {
+            assert_int_equal(sim.n_ext_ids, 13); /* 6 JNTn_STATE, 7 ALIVE_n */
+            assert_int_equal(d1.by_id[0x4A2], 149);
+            assert_int_equal(d1.by_id[0x5F0], 300);
+            assert_int_equal(d1.frames, 1499 + 6 * 1499 + 6 * 149 + 300 + 7 * 3);
+        }
+        assert_memory_equal(max_current[p], max_current[0], sizeof max_current[p]);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -521,6 +652,8 @@ int main(void)
         cmocka_unit_test(test_sim_determinism),     cmocka_unit_test(test_sim_faults_counted),
         cmocka_unit_test(test_sim_bus_timing),      cmocka_unit_test(test_sim_fast_sync),
         cmocka_unit_test(test_sim_motor_torque),    cmocka_unit_test(test_sim_drive_sample),
+        cmocka_unit_test(test_sim_proto_canopen),   cmocka_unit_test(test_sim_proto_vendor),
+        cmocka_unit_test(test_sim_proto_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
