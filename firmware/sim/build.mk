@@ -31,7 +31,8 @@ TEST_DEPS += $(SIM_DYN_TOOL)
 # faults, the plant's truth). tests/py/test_recordings.py regenerates each log and compares
 # it with the committed one.
 RECORDINGS := tank_hydraulic_22 tank_hydraulic_10 tank_synthetic faults \
-              oil_nominal oil_cold oil_contamination oil_seal_j2
+              oil_nominal oil_cold oil_contamination oil_seal_j2 \
+              proto_dexmon proto_canopen proto_vendor
 RECORDINGS_EXPECTED := faults oil_nominal oil_cold oil_contamination oil_seal_j2
 .PHONY: recordings
 recordings: $(SIM_BIN)
