@@ -31,7 +31,7 @@ DEXMON_DBC = os.path.join(ROOT, "firmware", "protocol", "dexmon.dbc")
 VENDOR_DBC = os.path.join(ROOT, "examples", "dbc", "vendor_arm.dbc")
 PROTOCOLS = ["dexmon", "canopen", "vendor"]
 LINE = re.compile(r"^\((\d{10})\.(\d{6})\) can0 ([0-9A-F]{3}|[0-9A-F]{8})#((?:[0-9A-F]{2}){0,8})$")
-# MODEL.md §5: peak motor torque per joint; the drives' nominal K_t = τ_mot_max / 10 A.
+# doc/MODEL.md §5: peak motor torque per joint; the drives' nominal K_t = τ_mot_max / 10 A.
 TAU_MOT_MAX_NM = [3.0, 6.0, 4.0, 1.5, 1.5, 0.8]
 VELOCITY_MEMORY = 30  # SYNCs: the node's 50 Hz low-pass keeps 0.614^30 = 4e-7 of an old input
 ENCODER_FAULT_JOINT, SILENT_JOINT = 3, 5  # proto_*.scenario
