@@ -128,4 +128,29 @@ DbcDatabase read_dbc(const std::string& path);
 // The same on TEXT, errors naming NAME as the file.
 DbcDatabase parse_dbc(std::string_view text, const std::string& name);
 
+struct DbcValue {
+    uint64_t raw = 0;     // the field's bits: sign-extended when signed (int64_t(raw)), IEEE bits when float
+    double physical = 0;  // raw * factor + offset (Scaling says how it is rounded)
+    bool present = false; // false: its multiplexer is absent or has another value
+};
+
+enum class DecodeStatus : uint8_t {
+    kOk,
+    kShortFrame,              // fewer bytes than the message's length: nothing decoded
+    kUnknownMultiplexerValue, // a multiplexer's value selects no signal and has no name (cantools
+                              // refuses such a frame); the other signals are decoded
+};
+
+// Decodes DATA (LEN bytes; bytes past the message's length are ignored, as cantools does) into
+// OUT[i] for every signal i of MSG. Allocates nothing.
+DecodeStatus decode(const DbcMessage& msg, const uint8_t* data, size_t len, DbcValue* out) noexcept;
+
+// The raw value as a number: int64_t for signed, uint64_t for unsigned (as __int128); a float's bits.
+inline __int128 raw_integer(const DbcSignal& s, const DbcValue& v) noexcept
+{
+    return s.type == ValueType::kSigned ? __int128(int64_t(v.raw)) : __int128(v.raw);
+}
+// The VAL_ name of a value, or nullptr (floats have none).
+const std::string* value_name(const DbcSignal& s, const DbcValue& v) noexcept;
+
 } // namespace dexmon::adapter
