@@ -9,3 +9,5 @@ $(call obj,$(DEXMON_ADAPTER_SRCS)): CXXFLAGS += -ffp-contract=off
 $(DEXMON_ADAPTER_LIB): $(call obj,$(DEXMON_ADAPTER_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
+
+TEST_LIBS_test_dbc := $(DEXMON_ADAPTER_LIB)
