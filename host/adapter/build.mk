@@ -11,3 +11,10 @@ $(DEXMON_ADAPTER_LIB): $(call obj,$(DEXMON_ADAPTER_SRCS))
 	rm -f $@ && ar rcs $@ $^
 
 TEST_LIBS_test_dbc := $(DEXMON_ADAPTER_LIB)
+
+# The reader against cantools on its own test files (tests/py/test_dbc_reader.py).
+DBC_DECODE_TOOL := $(OUT)/bin/dxm_dbc_decode
+$(DBC_DECODE_TOOL): $(call obj,tests/py/tools/dxm_dbc_decode.cpp) $(DEXMON_ADAPTER_LIB)
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -o $@ $^
+TEST_DEPS += $(DBC_DECODE_TOOL)
