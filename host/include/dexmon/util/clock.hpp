@@ -19,4 +19,11 @@ inline int64_t realtime_us() noexcept { return clock_ns(CLOCK_REALTIME) / 1000; 
 inline int64_t mono_us() noexcept { return clock_ns(CLOCK_MONOTONIC) / 1000; }
 inline int64_t mono_ns() noexcept { return clock_ns(CLOCK_MONOTONIC); }
 
+// Sleeps about `us` microseconds; a signal cuts it short (the caller loops or checks its flag).
+inline void sleep_us(int64_t us) noexcept
+{
+    timespec ts{time_t(us / 1000000), long(us % 1000000) * 1000};
+    nanosleep(&ts, nullptr);
+}
+
 } // namespace dexmon::util

@@ -1,0 +1,40 @@
+// The replay's reader: a candump log read, split into lines and parsed on a thread of its own,
+// ahead of the consumer, and handed over in batches of frames through a ring.
+//
+// A fast replay parses on one core while the daemon evaluates on the other. The thread
+// allocates nothing after the start; malformed lines, timestamp faults and clock steps are
+// counted in each batch and said on stderr (rate-limited), a read error once with its place.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "dexmon/can/frame_source.hpp"
+
+namespace dexmon::can {
+
+class LogReader {
+public:
+    struct Batch {
+        int64_t malformed_lines;  // so far (cumulative), count
+        int64_t timestamp_faults; // so far, count (ClockGuard)
+        int64_t clock_steps;      // so far, count (ClockGuard)
+        int64_t read_errors;      // 1 once the file could not be read to its end
+        uint32_t n;               // frames that follow
+        uint32_t end;             // 1: the log ended after these frames
+        Frame f[kReplayBatch];
+    };
+
+    // FILE (a regular file, util/file_read.hpp) or "-" for stdin; throws std::runtime_error
+    // naming the file when it cannot be opened. The thread starts at once.
+    explicit LogReader(const std::string& path);
+    ~LogReader();
+    // The oldest batch, waiting for the reader if none is ready; valid until the next call.
+    const Batch& next();
+
+private:
+    class Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace dexmon::can
