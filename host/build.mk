@@ -1,11 +1,16 @@
-# host model library (config, URDF model, oil, dexterity evaluator), the alarm library (alarm
-# machines, the alarm table the config is checked against, the alarm bank) and the `dexmon` CLI.
-# Users link $(DEXMON_MODEL_LIBS) (both) with $(DEXMON_MODEL_LDLIBS).
+# host libraries, bottom up: the model (URDF model, oil, dexterity evaluator: no YAML, no
+# alarms), the configuration schema's engine, the alarm library (machines, the alarm table and
+# its settings' part of the schema, the bank), the configuration (the YAML's schema and its
+# loading); and the `dexmon` CLI. A program that loads a configuration and evaluates the model
+# links $(DEXMON_MODEL_LIBS) with $(DEXMON_MODEL_LDLIBS).
 INCLUDE_DIRS += host/include
 
-DEXMON_MODEL_SRCS   := $(sort $(wildcard host/src/config/*.cpp host/src/model/*.cpp \
-                                         host/src/oil/*.cpp host/src/dexterity/*.cpp))
+DEXMON_MODEL_SRCS   := $(sort $(wildcard host/src/model/*.cpp host/src/oil/*.cpp host/src/dexterity/*.cpp))
 DEXMON_MODEL_LIB    := $(OUT)/lib/libdexmon_model.a
+DEXMON_SCHEMA_SRCS  := $(sort $(wildcard host/src/config/schema*.cpp))
+DEXMON_SCHEMA_LIB   := $(OUT)/lib/libdexmon_schema.a
+DEXMON_CONFIG_SRCS  := $(filter-out $(DEXMON_SCHEMA_SRCS),$(sort $(wildcard host/src/config/*.cpp)))
+DEXMON_CONFIG_LIB   := $(OUT)/lib/libdexmon_config.a
 DEXMON_MODEL_LDLIBS := -lurdfdom_model -lconsole_bridge -lyaml-cpp
 # The shipped YAML by absolute path, the default of every program that reads a configuration.
 DEXMON_CONFIG_DEFAULT := $(CURDIR)/host/config/deepsea_arm.yaml
@@ -24,8 +29,14 @@ $(DEXMON_MODEL_LIB): $(call obj,$(DEXMON_MODEL_SRCS))
 
 DEXMON_ALARM_SRCS := $(sort $(wildcard host/src/alarm/*.cpp))
 DEXMON_ALARM_LIB  := $(OUT)/lib/libdexmon_alarm.a
-DEXMON_MODEL_LIBS := $(DEXMON_MODEL_LIB) $(DEXMON_ALARM_LIB)
+DEXMON_MODEL_LIBS := $(DEXMON_CONFIG_LIB) $(DEXMON_ALARM_LIB) $(DEXMON_SCHEMA_LIB) $(DEXMON_MODEL_LIB)
 $(DEXMON_ALARM_LIB): $(call obj,$(DEXMON_ALARM_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+$(DEXMON_SCHEMA_LIB): $(call obj,$(DEXMON_SCHEMA_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+$(DEXMON_CONFIG_LIB): $(call obj,$(DEXMON_CONFIG_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
@@ -59,6 +70,7 @@ $(DEXMON_CLI): $(call obj,$(DEXMON_CLI_SRCS)) $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_
 $(call obj,$(filter host/app/alarm%,$(DEXMON_CLI_SRCS))): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
 
 ALL_BINS += $(DEXMON_MODEL_LIBS) $(DEXMON_OPS_LIBS) $(DEXMON_CLI)
+
 
 # Unit tests of the model: each links the library; they find the shipped files by path.
 DEXMON_MODEL_TESTS := $(patsubst tests/unit/%.cpp,%,$(wildcard tests/unit/test_model_*.cpp \

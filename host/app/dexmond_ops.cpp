@@ -34,7 +34,7 @@ void Operations::start(const dexmon::Config& cfg, const std::string& config_path
     bool seqs_known = false;
     if (!cfg.journal.path.empty()) {
         journal_ = std::make_unique<dexmon::journal::SqliteJournal>(dexmon::journal::SqliteJournal::Options{
-            cfg.journal.path, cfg.journal.retention_days, cfg.journal.synchronous_full});
+            cfg.journal.path, cfg.journal.retention_days, cfg.journal.synchronous == dexmon::Synchronous::full});
         const auto states = journal_->load_states();
         const auto seqs = journal_->load_seqs();
         seqs_known = journal_->loaded();

@@ -39,21 +39,22 @@ constexpr int8_t ACK = DEXMON_ALARM_COMMAND_T_ACTION_ACK, SHELVE = DEXMON_ALARM_
 constexpr int64_t S = 1000000, kTick = daemon::Timeline::kTickUs;
 const char* const kChannel = "DEXMON_ALARM_COMMAND";
 
-AlarmsConfig shipped_alarms()
+alarm::AlarmsConfig shipped_alarms()
 {
     const double n = std::nan("");
-    using Sev = Severity;
+    using Sev = alarm::Severity;
     return {
-        {"DEXTERITY_LOW", {true, Sev::warning, 0.2, 1.0, {0.30, 0.15, 0.02}, false, kMotorsDisabled}},
-        {"TORQUE_BOUND_EXHAUSTED", {true, Sev::warning, 0.2, 1.0, {0.10, 0.02, n}, false, kMotorsDisabled}},
-        {"BUS_SILENT", {true, Sev::critical, 2.0, 1.0, {0.1, n, n}, false, kLaunchRecovery}},
-        {"SENSOR_STALE", {true, Sev::warning, 0.3, 0.5, {n, n, n}, false, kLaunchRecovery | kNodePreoperational}},
-        {"NODE_LOST", {true, Sev::critical, 0.0, 1.0, {n, n, n}, false, kLaunchRecovery}},
-        {"E2E_ERRORS", {true, Sev::warning, 1.0, 5.0, {5.0, 1.0, n}}},
-        {"CAN_BUS_OFF", {true, Sev::critical, 0.0, 1.0, {n, n, n}}},
-        {"CAN_ERROR_PASSIVE", {true, Sev::warning, 0.0, 1.0, {n, n, n}}},
-        {"DEPTH_RATING", {true, Sev::critical, 0.5, 2.0, {110, 1.0, n}, false, kLaunchRecovery}},
-        {"NEAR_SINGULAR", {true, Sev::warning, 0.2, 1.0, {1.0e-3, 100, 0.1}, false, kMotorsDisabled}},
+        {"DEXTERITY_LOW", {true, Sev::WARNING, 0.2, 1.0, {0.30, 0.15, 0.02}, false, alarm::kMotorsDisabled}},
+        {"TORQUE_BOUND_EXHAUSTED", {true, Sev::WARNING, 0.2, 1.0, {0.10, 0.02, n}, false, alarm::kMotorsDisabled}},
+        {"BUS_SILENT", {true, Sev::CRITICAL, 2.0, 1.0, {0.1, n, n}, false, alarm::kLaunchRecovery}},
+        {"SENSOR_STALE",
+         {true, Sev::WARNING, 0.3, 0.5, {n, n, n}, false, alarm::kLaunchRecovery | alarm::kNodePreoperational}},
+        {"NODE_LOST", {true, Sev::CRITICAL, 0.0, 1.0, {n, n, n}, false, alarm::kLaunchRecovery}},
+        {"E2E_ERRORS", {true, Sev::WARNING, 1.0, 5.0, {5.0, 1.0, n}}},
+        {"CAN_BUS_OFF", {true, Sev::CRITICAL, 0.0, 1.0, {n, n, n}}},
+        {"CAN_ERROR_PASSIVE", {true, Sev::WARNING, 0.0, 1.0, {n, n, n}}},
+        {"DEPTH_RATING", {true, Sev::CRITICAL, 0.5, 2.0, {110, 1.0, n}, false, alarm::kLaunchRecovery}},
+        {"NEAR_SINGULAR", {true, Sev::WARNING, 0.2, 1.0, {1.0e-3, 100, 0.1}, false, alarm::kMotorsDisabled}},
     };
 }
 
@@ -86,8 +87,7 @@ Config config(const std::function<void(Config&)>& edit = {})
 {
     Config c;
     c.alarms = shipped_alarms();
-    c.suppression.launch_recovery_min_mpa = 0;
-    c.suppression.launch_recovery_max_mpa = 0.005;
+    c.suppression.launch_recovery_mpa = {0, 0.005};
     c.suppression.launch_recovery_hold_s = 5;
     if (edit) edit(c);
     return c;

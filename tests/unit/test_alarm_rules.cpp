@@ -32,23 +32,23 @@ constexpr double kMu = 0.137; // the made-up table viscosity, Pa s
 
 // The shipped YAML's alarm settings (host/config/deepsea_arm.yaml), written out: the core's
 // test does not parse YAML.
-AlarmsConfig shipped_alarms()
+alarm::AlarmsConfig shipped_alarms()
 {
     const double n = std::nan("");
-    using S = Severity;
+    using S = alarm::Severity;
     return {
-        {"DEXTERITY_LOW", {true, S::warning, 0.2, 1.0, {0.30, 0.15, 0.02}}},
-        {"TORQUE_BOUND_EXHAUSTED", {true, S::warning, 0.2, 1.0, {0.10, 0.02, n}}},
-        {"BUS_SILENT", {true, S::critical, 0.5, 1.0, {0.1, n, n}}},
-        {"SENSOR_STALE", {true, S::warning, 0.3, 0.5, {n, n, n}}},
-        {"NODE_LOST", {true, S::critical, 0.0, 1.0, {n, n, n}}},
-        {"E2E_ERRORS", {true, S::warning, 1.0, 5.0, {5.0, 1.0, n}}},
-        {"CAN_BUS_OFF", {true, S::critical, 0.0, 1.0, {n, n, n}}},
-        {"CAN_ERROR_PASSIVE", {true, S::warning, 0.0, 1.0, {n, n, n}}},
-        {"DEPTH_RATING", {true, S::critical, 0.5, 2.0, {110, 1.0, n}}},
-        {"NEAR_SINGULAR", {true, S::warning, 0.2, 1.0, {1.0e-3, 100, 0.1}}},
-        {"OIL_VISCOSITY_DEVIATION", {true, S::warning, 10.0, 10.0, {0.25, 0.05, n}}},
-        {"SEAL_FRICTION_HIGH", {true, S::warning, 10.0, 10.0, {1.5, 0.1, n}}},
+        {"DEXTERITY_LOW", {true, S::WARNING, 0.2, 1.0, {0.30, 0.15, 0.02}}},
+        {"TORQUE_BOUND_EXHAUSTED", {true, S::WARNING, 0.2, 1.0, {0.10, 0.02, n}}},
+        {"BUS_SILENT", {true, S::CRITICAL, 0.5, 1.0, {0.1, n, n}}},
+        {"SENSOR_STALE", {true, S::WARNING, 0.3, 0.5, {n, n, n}}},
+        {"NODE_LOST", {true, S::CRITICAL, 0.0, 1.0, {n, n, n}}},
+        {"E2E_ERRORS", {true, S::WARNING, 1.0, 5.0, {5.0, 1.0, n}}},
+        {"CAN_BUS_OFF", {true, S::CRITICAL, 0.0, 1.0, {n, n, n}}},
+        {"CAN_ERROR_PASSIVE", {true, S::WARNING, 0.0, 1.0, {n, n, n}}},
+        {"DEPTH_RATING", {true, S::CRITICAL, 0.5, 2.0, {110, 1.0, n}}},
+        {"NEAR_SINGULAR", {true, S::WARNING, 0.2, 1.0, {1.0e-3, 100, 0.1}}},
+        {"OIL_VISCOSITY_DEVIATION", {true, S::WARNING, 10.0, 10.0, {0.25, 0.05, n}}},
+        {"SEAL_FRICTION_HIGH", {true, S::WARNING, 10.0, 10.0, {1.5, 0.1, n}}},
     };
 }
 
@@ -82,14 +82,14 @@ struct Env {
     FakeJournal journal;
     Arm arm;
     daemon::Core core;
-    explicit Env(const alarm::Table& t = alarm::table(), const AlarmsConfig& extra = {})
+    explicit Env(const alarm::Table& t = alarm::table(), const alarm::AlarmsConfig& extra = {})
         : core(config(extra), model, rec, log, "test", nullptr, nullptr, t)
     {
         for (double& v : arm.qd) v = 0;
         arm.pressure_mpa = 50;
         core.attach_journal(&journal);
     }
-    static Config config(const AlarmsConfig& extra)
+    static Config config(const alarm::AlarmsConfig& extra)
     {
         Config c; // the shipped actuators (doc/MODEL.md §5, §9)
         c.actuators.ratio = {160, 160, 160, 100, 100, 100};
@@ -377,7 +377,7 @@ void test_alarm_rules_test_only_row(void**)
                     alarm::setting_threshold,
                     rule_i_mean_high});
     const alarm::Table t{rows.data(), int(rows.size())};
-    Env e(t, {{"DEXTERITY_HIGH", {true, Severity::info, 0.1, 0.3, {0.6, 0.05, std::nan("")}}}});
+    Env e(t, {{"DEXTERITY_HIGH", {true, alarm::Severity::ADVISORY, 0.1, 0.3, {0.6, 0.05, std::nan("")}}}});
     e.run_s(2);
     const int64_t t_bad = e.now();
     e.model.r.i_mean_m = 0.7;

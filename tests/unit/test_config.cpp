@@ -71,21 +71,22 @@ void test_config_shipped_defaults(void**)
     assert_true(c.bus.node_lost_s == 3.0 && c.bus.partial_after_periods == 1.5);
     assert_string_equal(c.publish.channel_prefix.c_str(), "DEXMON_");
     assert_true(c.publish.dexterity_decimation == 1 && c.publish.status_period_s == 1.0);
-    const AlarmConfig& d = c.alarms.at("DEXTERITY_LOW"); // warning_m, critical_m, deadband_m
+    const alarm::AlarmConfig& d = c.alarms.at("DEXTERITY_LOW"); // warning_m, critical_m, deadband_m
     assert_true(d.enabled && d.value[0] == 0.30 && d.value[1] == 0.15 && d.value[2] == 0.02);
     assert_true(d.on_delay_s == 1.5 && d.off_delay_s == 1.0);
-    const AlarmConfig& depth = c.alarms.at("DEPTH_RATING");
-    assert_true(depth.value[0] == 110 && depth.severity == Severity::critical);
+    const alarm::AlarmConfig& depth = c.alarms.at("DEPTH_RATING");
+    assert_true(depth.value[0] == 110 && depth.severity == alarm::Severity::CRITICAL);
     assert_true(c.alarms.at("NEAR_SINGULAR").value[1] == 100); // condition_max
     assert_true(std::isnan(c.alarms.at("SENSOR_STALE").value[0]));
     assert_int_equal(c.alarms.size(), 12); // every section of the YAML; CAN_INTERFACE_DOWN, JOURNAL_FAILED are not
     assert_true(c.alarms.at("BUS_SILENT").value[0] == 0.1 && c.alarms.at("SENSOR_STALE").on_delay_s == 0.3);
-    assert_true(c.alarms.at("DEPTH_RATING").suppressed_when == kLaunchRecovery &&
+    assert_true(c.alarms.at("DEPTH_RATING").suppressed_when == alarm::kLaunchRecovery &&
                 !c.alarms.at("DEPTH_RATING").latching);
-    assert_true(c.alarms.at("SENSOR_STALE").suppressed_when == (kLaunchRecovery | kNodePreoperational));
-    assert_true(c.suppression.launch_recovery_min_mpa == 0 && c.suppression.launch_recovery_max_mpa == 0.005);
+    assert_true(c.alarms.at("SENSOR_STALE").suppressed_when == (alarm::kLaunchRecovery | alarm::kNodePreoperational));
+    assert_true(c.suppression.launch_recovery_mpa[0] == 0 && c.suppression.launch_recovery_mpa[1] == 0.005);
     assert_true(c.suppression.launch_recovery_hold_s == 5);
-    assert_true(c.journal.path.empty() && c.journal.retention_days == 90 && !c.journal.synchronous_full);
+    assert_true(c.journal.path.empty() && c.journal.retention_days == 90 &&
+                c.journal.synchronous == Synchronous::normal);
     assert_true(c.commands.keys_file.empty() && c.commands.window_s == 30 && c.commands.shelve_max_s == 28800);
     assert_false(c.commands.legacy_ack);
     assert_true(c.field_lines.at("actuators.efficiency") > 0);

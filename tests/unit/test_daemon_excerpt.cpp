@@ -131,7 +131,7 @@ struct Machine {
 
 std::vector<Change> expected(const Config& cfg, const std::vector<Dex>& dex, const std::vector<AckCall>& acks)
 {
-    const AlarmConfig& a = cfg.alarms.at("DEXTERITY_LOW"); // value: warning_m, critical_m, deadband_m
+    const alarm::AlarmConfig& a = cfg.alarms.at("DEXTERITY_LOW"); // value: warning_m, critical_m, deadband_m
     const int64_t on = std::llround(a.on_delay_s * 1e6), off = std::llround(a.off_delay_s * 1e6);
     Machine m[3] = {{}, {a.value[0], a.value[2], on, off}, {a.value[1], a.value[2], on, off}};
     std::vector<Change> out;

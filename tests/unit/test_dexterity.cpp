@@ -206,7 +206,6 @@ void test_dexterity_exhausted_bounds_finite(void**)
 {
     Config c = fx().cfg;
     OilConfig tar = c.oils.at("hydraulic_22");
-    tar.name = "tar";
     for (double& v : tar.nu_cst) v *= 4000;
     c.oils["tar"] = tar;
     c.oil = "tar";

@@ -74,13 +74,13 @@ Setting setting_near_singular(const AlarmConfig& c, int)
     Setting s;
     s.threshold = 1.0;
     s.deadband = c.value[2];
-    s.severity = severity_of(c.severity);
+    s.severity = c.severity;
     s.k = {c.value[0], c.value[1]};
     return s;
 }
 
-const AlarmConfig kInterfaceDown{true, dexmon::Severity::critical, 0, 0, {}};
-const AlarmConfig kJournalFailed{true, dexmon::Severity::warning, 0, 0, {}};
+const AlarmConfig kInterfaceDown{true, Severity::CRITICAL, 0, 0, {}};
+const AlarmConfig kJournalFailed{true, Severity::WARNING, 0, 0, {}};
 
 // One row per alarm: code, name, unit, instances, direction, clock, severity from the YAML,
 // the YAML's numeric fields (name, min, max, min excluded, below), setup, rule, fixed settings,
@@ -88,13 +88,16 @@ const AlarmConfig kJournalFailed{true, dexmon::Severity::warning, 0, 0, {}};
 // clang-format off
 const Descriptor kRows[] = {
     {DEXMON_ALARM_T_CODE_DEXTERITY_LOW, "DEXTERITY_LOW", "m", kTwoLevels, Direction::LOW, kOnSet, false,
-     {{{"warning_m"}, {"critical_m", 0, kInf, false, "warning_m"}, {"deadband_m"}}},
+     {{{"warning_m", 0, kInf, false, nullptr, "I_mean below: WARNING"},
+       {"critical_m", 0, kInf, false, "warning_m", "I_mean below: CRITICAL"},
+       {"deadband_m", 0, kInf, false, nullptr, "back above a level by"}}},
      setting_levels, rule_i_mean},
     {DEXMON_ALARM_T_CODE_TORQUE_BOUND_EXHAUSTED, "TORQUE_BOUND_EXHAUSTED", "1", kEachJoint, Direction::LOW, kOnSet, true,
-     {{{"threshold_fraction", 0, 1}, {"deadband_fraction"}}},
+     {{{"threshold_fraction", 0, 1, false, nullptr, "a joint's tau_mod / tau_mod_dry below"},
+       {"deadband_fraction", 0, kInf, false, nullptr, "back above by"}}},
      setting_threshold, rule_torque_fraction},
      {DEXMON_ALARM_T_CODE_BUS_SILENT, "BUS_SILENT", "s", kSingle, Direction::HIGH, kOnTick, true,
-      {{{"timeout_s", 0, kInf, true}}},
+      {{{"timeout_s", 0, kInf, true, nullptr, "no frame from any node this long"}}},
       setting_timeout, rule_bus_silent},
      {DEXMON_ALARM_T_CODE_SENSOR_STALE, "SENSOR_STALE", "1", kEachNode, Direction::HIGH, kOnTick, true,
       {},
@@ -103,7 +106,8 @@ const Descriptor kRows[] = {
       {},
       setting_state, rule_node_lost, nullptr, "BUS_SILENT"},
      {DEXMON_ALARM_T_CODE_E2E_ERRORS, "E2E_ERRORS", "1/s", kSingle, Direction::HIGH, kOnTick, true,
-     {{{"threshold_per_s"}, {"deadband_per_s"}}},
+     {{{"threshold_per_s", 0, kInf, false, nullptr, "frames dropped or lost per second above"},
+      {"deadband_per_s", 0, kInf, false, nullptr, "back below by"}}},
      setting_threshold, rule_e2e},
     {DEXMON_ALARM_T_CODE_CAN_BUS_OFF, "CAN_BUS_OFF", "1", kSingle, Direction::HIGH, kOnTick | kOnBusChange, true,
      {},
@@ -112,19 +116,24 @@ const Descriptor kRows[] = {
      {},
      setting_state, rule_error_passive},
     {DEXMON_ALARM_T_CODE_DEPTH_RATING, "DEPTH_RATING", "MPa", kSingle, Direction::HIGH, kOnSet, true,
-     {{{"threshold_mpa", 0, kInf, true}, {"deadband_mpa"}}},
+     {{{"threshold_mpa", 0, kInf, true, nullptr, "pressure above"},
+      {"deadband_mpa", 0, kInf, false, nullptr, "back below by"}}},
      setting_threshold, rule_pressure},
     {DEXMON_ALARM_T_CODE_NEAR_SINGULAR, "NEAR_SINGULAR", "1", kSingle, Direction::HIGH, kOnSet, true,
-     {{{"manipulability_min_m3"}, {"condition_max", 1}, {"deadband_fraction"}}},
+     {{{"manipulability_min_m3", 0, kInf, false, nullptr, "manipulability below (0: not judged)"},
+      {"condition_max", 1, kInf, false, nullptr, "or the condition number of J_v above"},
+      {"deadband_fraction", 0, kInf, false, nullptr, "back by this fraction of both"}}},
      setting_near_singular, rule_near_singular},
     {DEXMON_ALARM_T_CODE_CAN_INTERFACE_DOWN, "CAN_INTERFACE_DOWN", "1", kSingle, Direction::HIGH, kOnTick, false,
      {},
      setting_state, rule_interface_down, &kInterfaceDown},
      {DEXMON_ALARM_T_CODE_OIL_VISCOSITY_DEVIATION, "OIL_VISCOSITY_DEVIATION", "1", kSingle, Direction::HIGH, kOnSet, true,
-      {{{"band_fraction"}, {"deadband_fraction"}}},
+      {{{"band_fraction", 0, kInf, false, nullptr, "|measured / table - 1| above, while the estimate is confident"},
+       {"deadband_fraction", 0, kInf, false, nullptr, "back below by"}}},
       setting_threshold, rule_viscosity_deviation},
      {DEXMON_ALARM_T_CODE_SEAL_FRICTION_HIGH, "SEAL_FRICTION_HIGH", "1", kEachJoint, Direction::HIGH, kOnSet, true,
-      {{{"threshold_factor", 1}, {"deadband_factor"}}},
+      {{{"threshold_factor", 1, kInf, false, nullptr, "a joint's measured / configured seal friction above"},
+       {"deadband_factor", 0, kInf, false, nullptr, "back below by"}}},
       setting_threshold, rule_seal_friction},
      {DEXMON_ALARM_T_CODE_JOURNAL_FAILED, "JOURNAL_FAILED", "1", kSingle, Direction::HIGH, kOnTick, false,
       {},
@@ -136,22 +145,12 @@ const Table kTable{kRows, int(sizeof kRows / sizeof kRows[0])};
 
 } // namespace
 
-Severity severity_of(dexmon::Severity s)
-{
-    switch (s) {
-    case dexmon::Severity::info: return Severity::ADVISORY;
-    case dexmon::Severity::warning: return Severity::WARNING;
-    case dexmon::Severity::critical: return Severity::CRITICAL;
-    }
-    return Severity::WARNING;
-}
-
 Setting setting_threshold(const AlarmConfig& c, int)
 {
     Setting s;
     s.threshold = c.value[0];
     s.deadband = c.value[1];
-    s.severity = severity_of(c.severity);
+    s.severity = c.severity;
     return s;
 }
 
@@ -159,7 +158,7 @@ Setting setting_timeout(const AlarmConfig& c, int)
 {
     Setting s;
     s.threshold = c.value[0];
-    s.severity = severity_of(c.severity);
+    s.severity = c.severity;
     return s;
 }
 
@@ -175,7 +174,7 @@ Setting setting_levels(const AlarmConfig& c, int index)
 Setting setting_state(const AlarmConfig& c, int)
 {
     Setting s;
-    s.severity = severity_of(c.severity);
+    s.severity = c.severity;
     return s;
 }
 

@@ -230,8 +230,8 @@ void Core::set_inputs(const state::SampleSet& s, const Validity& v) noexcept
     for (int j = 0; j < kJoints; ++j)
         inputs_.motor_disabled[size_t(j)] =
             s.joints[size_t(j)].seen && !(v.flags[size_t(j)] & state::kFlagMotorEnabled);
-    const bool in_band = inputs_.pressure_ok && inputs_.pressure_mpa >= suppression_.launch_recovery_min_mpa &&
-                         inputs_.pressure_mpa <= suppression_.launch_recovery_max_mpa;
+    const bool in_band = inputs_.pressure_ok && inputs_.pressure_mpa >= suppression_.launch_recovery_mpa[0] &&
+                         inputs_.pressure_mpa <= suppression_.launch_recovery_mpa[1];
     inputs_.launch_recovery = launch_recovery_.step(in_band, s.t_us);
     const estimate::Estimate& e = health_.estimate();
     inputs_.viscosity_confident = e.confident;

@@ -147,7 +147,7 @@ inline Vec3 point_acc(const Vec6& v, const Vec6& a, const Vec3& x)
 
 } // namespace
 
-EvalParams make_params(const Config& cfg)
+EvalParams make_params(const ModelConfig& cfg)
 {
     EvalParams p;
     for (int j = 0; j < kJoints; ++j) {
@@ -477,7 +477,7 @@ const char* unsound_quantity(const EvalResult& r) noexcept
     return nullptr;
 }
 
-Evaluator::Evaluator(const ArmModel& model, const Config& cfg) : model_(model), params_(make_params(cfg)) {}
+Evaluator::Evaluator(const ArmModel& model, const ModelConfig& cfg) : model_(model), params_(make_params(cfg)) {}
 
 Evaluator::Evaluator(const ArmModel& model, const EvalParams& params) : model_(model), params_(params) {}
 

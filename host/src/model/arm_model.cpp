@@ -82,7 +82,7 @@ struct Accum {
 
 class Builder {
 public:
-    Builder(const std::string& file, const Config& cfg, const urdf::ModelInterface& urdf)
+    Builder(const std::string& file, const ModelConfig& cfg, const urdf::ModelInterface& urdf)
         : file_(file), cfg_(cfg), urdf_(urdf)
     {
     }
@@ -238,7 +238,7 @@ public:
 
 private:
     std::string file_;
-    const Config& cfg_;
+    const ModelConfig& cfg_;
     const urdf::ModelInterface& urdf_;
     std::array<Accum, kJoints> rigid_;
     std::array<Accum, kJoints> link_com_; // mass-weighted COM of the URDF links (buoyancy centre)
@@ -395,7 +395,7 @@ static std::string read_urdf_text(const std::string& urdf_path)
     return xml;
 }
 
-ArmModel load_arm_model(const std::string& urdf_path, const Config& cfg)
+ArmModel load_arm_model(const std::string& urdf_path, const ModelConfig& cfg)
 {
     const std::string xml = read_urdf_text(urdf_path);
     urdf::ModelInterfaceSharedPtr urdf;

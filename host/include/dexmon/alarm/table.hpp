@@ -1,11 +1,11 @@
 // The alarm table: one descriptor row per alarm (code, name, unit, instances, direction,
 // clock, YAML fields with their ranges, settings and the rule that computes its value).
 //
-// A new alarm is one row here and its rule in table.cpp: the YAML parser (config.cpp), the
+// A new alarm is one row here and its rule in table.cpp: the YAML's schema (settings.hpp), the
 // alarm bank (bank.hpp) and the ALARM messages take everything from the row. Example row:
 //   {DEXMON_ALARM_T_CODE_DEPTH_RATING, "DEPTH_RATING", "MPa", kSingle, Direction::HIGH, kOnSet,
-//    true, {{{"threshold_mpa", 0, kInf, true}, {"deadband_mpa", 0, kInf}}}, setting_threshold,
-//    rule_pressure}
+//    true, {{{"threshold_mpa", 0, kInf, true, nullptr, "pressure above"},
+//            {"deadband_mpa", 0, kInf, false, nullptr, "back below by"}}}, setting_threshold, rule_pressure}
 // -> alarms.DEPTH_RATING in the YAML has enabled, severity, on_delay_s, off_delay_s,
 //    threshold_mpa (> 0) and deadband_mpa (>= 0); on every sample set the bank feeds the
 //    set's pressure (MPa, or "unavailable" while it is stale) to one ISA-18.2 machine.
@@ -17,7 +17,7 @@
 
 #include "dexmon/alarm/alarm.hpp"
 #include "dexmon/alarm/inputs.hpp"
-#include "dexmon/config/config.hpp"
+#include "dexmon/alarm/settings.hpp"
 #include "dexmon_alarm_t.h"
 
 namespace dexmon::alarm {
@@ -45,12 +45,13 @@ inline constexpr Instances kTwoLevels{2, {{1, 2}}}; // 1 warning, 2 critical
 
 // A numeric field of the row's YAML section, its unit in its name: the value must lie in
 // [min, max] (min excluded when min_open) and, when `below` names another field of the
-// section, be below that one.
+// section, be below that one; doc is its line in dexmon.yaml(5).
 struct Key {
     const char* name = nullptr;
     double min = 0, max = kInf;
     bool min_open = false;
     const char* below = nullptr;
+    const char* doc = "";
 };
 
 // What one instance runs with, from its section: the threshold and deadband of its machine,
@@ -101,7 +102,5 @@ struct Table {
 
 // dexmond's alarms (table.cpp).
 const Table& table();
-
-Severity severity_of(dexmon::Severity s); // the YAML's info / warning / critical
 
 } // namespace dexmon::alarm

@@ -151,7 +151,7 @@ private:
     CommandCounts commands_;
     bool legacy_ack_ = false;
     int64_t shelve_max_us_ = 0;
-    SuppressionConfig suppression_;
+    alarm::SuppressionConfig suppression_;
     Debounce launch_recovery_;
     int64_t budget_window_us_ = 0, budget_used_ = 0, budget_dropped_ = 0;
     bool first_frame_journaled_ = false;

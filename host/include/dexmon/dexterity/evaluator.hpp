@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "dexmon/config/config.hpp"
+#include "dexmon/model/model_config.hpp"
 #include "dexmon/model/arm_model.hpp"
 #include "dexmon/oil/oil.hpp"
 
@@ -80,7 +80,7 @@ struct EvalParams {
     double dt_s = 1.0; // Eq. 18 delta t
 };
 
-EvalParams make_params(const Config& cfg); // cfg must be valid (validate()); uses cfg.oil
+EvalParams make_params(const ModelConfig& cfg); // cfg must be valid (validate()); uses cfg.oil
 
 // The joints' load of doc/MODEL.md §9, M q̈ + N q̇ + W + g + O (joint side, N m), of a result.
 inline Vec6 joint_load_nm(const EvalResult& r, const Vec6& qdd_rad_s2)
@@ -145,7 +145,7 @@ void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept
 
 class Evaluator {
 public:
-    Evaluator(const ArmModel& model, const Config& cfg);
+    Evaluator(const ArmModel& model, const ModelConfig& cfg);
     Evaluator(const ArmModel& model, const EvalParams& params);
     // No heap allocation; sets out.numeric_fault (unsound_quantity) on every call.
     void evaluate(const EvalInput& in, EvalResult& out) noexcept;

@@ -9,7 +9,7 @@
 #include <array>
 #include <string>
 
-#include "dexmon/config/config.hpp"
+#include "dexmon/model/model_config.hpp"
 
 namespace dexmon {
 
@@ -69,7 +69,7 @@ struct ArmModel {
 // are not read); not exactly 6 revolute (or continuous) joints between the root and
 // cfg.tool_link; a prismatic / floating / planar joint, a branch that moves, missing tool
 // link, zero-length segment, ...
-ArmModel load_arm_model(const std::string& urdf_path, const Config& cfg);
+ArmModel load_arm_model(const std::string& urdf_path, const ModelConfig& cfg);
 
 // Gauss-Legendre nodes and weights on [0, 1] (n = 1..kMaxQuadPoints), by Newton iteration.
 void gauss_legendre_01(int n, double* s, double* w);

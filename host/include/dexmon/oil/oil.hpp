@@ -7,7 +7,7 @@
 
 #include <array>
 
-#include "dexmon/config/config.hpp"
+#include "dexmon/model/model_config.hpp"
 
 namespace dexmon {
 
