@@ -61,6 +61,7 @@ $(DEXMON_JOURNAL_LIB): $(call obj,$(DEXMON_JOURNAL_SRCS))
 # host/app/alarm*.cpp join by name. DEXMON_CLI_LIBS: host/daemon/build.mk puts the daemon's
 # library in front (dexmon calibrate replays a log through the daemon's core).
 DEXMON_CLI_SRCS := host/app/dexmon_main.cpp host/app/eval.cpp host/app/eval_args.cpp host/app/python_tool.cpp \
+                   host/app/config_cmd.cpp \
                    host/app/calibrate.cpp host/app/report.cpp $(sort $(wildcard host/app/study*.cpp host/app/alarm*.cpp))
 DEXMON_CLI      := $(OUT)/bin/dexmon
 DEXMON_CLI_LIBS  = $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(LCM_C_LIB)
@@ -71,6 +72,16 @@ $(call obj,$(filter host/app/alarm%,$(DEXMON_CLI_SRCS))): CPPFLAGS += -DDEXMON_S
 
 ALL_BINS += $(DEXMON_MODEL_LIBS) $(DEXMON_OPS_LIBS) $(DEXMON_CLI)
 
+# dexmon.yaml(5) is the schema's (dexmon config --describe --man); `make docs` rewrites the
+# READMEs' generated parts from it (tools/update_docs.sh; tests/py/test_config_schema.py).
+DEXMON_MAN_YAML := $(OUT)/man/dexmon.yaml.5
+$(DEXMON_MAN_YAML): $(DEXMON_CLI)
+	@mkdir -p $(@D)
+	$(DEXMON_CLI) config --describe --man > $@
+ALL_BINS += $(DEXMON_MAN_YAML)
+.PHONY: docs
+docs: $(DEXMON_CLI)
+	tools/update_docs.sh $(DEXMON_CLI)
 
 # Unit tests of the model: each links the library; they find the shipped files by path.
 DEXMON_MODEL_TESTS := $(patsubst tests/unit/%.cpp,%,$(wildcard tests/unit/test_model_*.cpp \

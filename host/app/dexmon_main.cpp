@@ -7,6 +7,7 @@
 // (argv[0] is the subcommand name) defined in host/app/<name>.cpp. Adding one is one line here.
 #define DEXMON_SUBCOMMANDS(X)                                                                                          \
     X(eval, "evaluate the dexterity model at one state (--help for options)")                                          \
+    X(config, "the configuration: --describe every key, --check FILE")                                                 \
     X(study, "oil study: I_mean against pressure per oil, Table 2, ranking, plots")                                    \
     X(alarm, "an operator's command to dexmond: ack, shelve, unshelve, oos, rts (HMAC-signed)")                        \
     X(alarms, "dexmond's alarm journal: list, history, report (EEMUA 191 figures)")                                    \
