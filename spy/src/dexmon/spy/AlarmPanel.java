@@ -44,7 +44,7 @@ final class AlarmPanel extends JPanel {
         g.drawString(rows.size() + " standing alarm" + (rows.size() == 1 ? "" : "s"), 10, 22);
         g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 12));
         if (st != null)
-            g.drawString(String.format("bus %s, %d kernel drops, journal %s, %d commands applied, %d rejected",
+            g.drawString(String.format("%s, %d kernel drops, journal %s, %d commands applied, %d rejected",
                                        BusHealth.busState(st.bus_state), st.kernel_drops,
                                        st.journal_state == monitor_status_t.JOURNAL_OK ? "ok"
                                        : st.journal_state == monitor_status_t.JOURNAL_FAILED ? "FAILED" : "off",

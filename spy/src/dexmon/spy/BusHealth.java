@@ -7,9 +7,12 @@ import dexmon.monitor_status_t;
 public final class BusHealth {
     private BusHealth() {}
 
-    static final String[] BUS = {"ERROR ACTIVE", "ERROR WARNING", "ERROR PASSIVE", "BUS OFF", "UNKNOWN"};
+    // CAN's fault confinement states as the operator reads them: ERROR ACTIVE is the normal one
+    // (green), the others are faults (warning amber, passive and off red).
+    static final String[] BUS = {"bus OK (error active)", "bus ERROR WARNING", "bus ERROR PASSIVE", "BUS OFF",
+                                 "bus state UNKNOWN"};
 
-    public static String busState(int s) { return s >= 0 && s < BUS.length ? BUS[s] : "state " + s; }
+    public static String busState(int s) { return s >= 0 && s < BUS.length ? BUS[s] : "bus state " + s; }
 
     public static int busColour(int s) {
         return s == monitor_status_t.BUS_ERROR_ACTIVE ? Palette.OK

@@ -95,4 +95,23 @@ public class AlarmListTest {
         assertEquals("heartbeat 0.4 s ago", BusHealth.heartbeatAge(0.375));
         assertEquals("no heartbeat yet", BusHealth.heartbeatAge(-1));
     }
+
+    // (bus_state, text, colour): ERROR ACTIVE is CAN's healthy state, the rest are faults.
+    static final Object[][] BUS_STATES = {
+        {dexmon.monitor_status_t.BUS_ERROR_ACTIVE, "bus OK (error active)", Palette.OK},
+        {dexmon.monitor_status_t.BUS_ERROR_WARNING, "bus ERROR WARNING", Palette.WARNING},
+        {dexmon.monitor_status_t.BUS_ERROR_PASSIVE, "bus ERROR PASSIVE", Palette.CRITICAL},
+        {dexmon.monitor_status_t.BUS_OFF, "BUS OFF", Palette.CRITICAL},
+        {dexmon.monitor_status_t.BUS_UNKNOWN, "bus state UNKNOWN", Palette.UNKNOWN},
+        {(byte) 9, "bus state 9", Palette.CRITICAL},
+    };
+
+    @Test
+    public void test_bus_health_states() {
+        for (Object[] c : BUS_STATES) {
+            int s = ((Number) c[0]).intValue();
+            assertEquals(c[1], BusHealth.busState(s));
+            assertEquals(java.util.Arrays.toString(c), (int) c[2], BusHealth.busColour(s));
+        }
+    }
 }
