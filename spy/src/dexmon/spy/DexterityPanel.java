@@ -46,7 +46,7 @@ final class DexterityPanel extends JPanel {
         boolean invalid = Readout.invalid(d);
         Gauge.Band band = gauge.band(d.i_mean_m, !invalid);
         drawGauge(g, d, gauge, band);
-        drawTrend(g, gauge, pts, 20, 150, 440, 150);
+        drawTrend(g, gauge, pts, 46, 150, 414, 150);
         drawTorque(g, d, 20, 340, 440, 190);
         drawOil(g, d, 20, 560);
         Ellipsoid e = Ellipsoid.of(d);
@@ -94,8 +94,9 @@ final class DexterityPanel extends JPanel {
     private static void drawTrend(Graphics2D g, Gauge gauge, double[][] pts, int x, int y, int w, int h) {
         g.setColor(Color.BLACK);
         g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 11));
-        g.drawString("I_mean, last 5 min (m)", x, y - 4);
+        g.drawString("I_mean (m) over the last 5 min", x, y - 4);
         g.drawRect(x, y, w, h);
+        drawTrendTicks(g, gauge, x, y, w, h);
         for (double lvl : new double[] {gauge.warningM, gauge.criticalM}) {
             if (Double.isNaN(lvl)) continue;
             int yy = y + h - (int) (h * gauge.fraction(lvl));
@@ -115,6 +116,25 @@ final class DexterityPanel extends JPanel {
             if (px >= 0) g.drawLine(px, py, qx, qy);
             px = qx;
             py = qy;
+        }
+    }
+
+    // I_mean in m left of the frame, minutes before the newest sample under it.
+    private static void drawTrendTicks(Graphics2D g, Gauge gauge, int x, int y, int w, int h) {
+        java.awt.FontMetrics fm = g.getFontMetrics();
+        double step = Ticks.step(gauge.fullScaleM, 7);
+        for (double v : Ticks.values(0, gauge.fullScaleM, step)) {
+            int yy = y + h - (int) (h * gauge.fraction(v));
+            String l = Ticks.label(v, step);
+            g.drawLine(x, yy, x + 4, yy);
+            g.drawString(l, x - 3 - fm.stringWidth(l), yy + 4);
+        }
+        for (double m : Ticks.values(-5, 0, 1.0)) {
+            int xx = x + (int) (w * (m + 5) / 5);
+            String l = m == 0 ? "now" : Ticks.label(m, 1) + (m == -5 ? " min" : "");
+            int lx = Math.max(x + 2, Math.min(xx - fm.stringWidth(l) / 2, x + w - fm.stringWidth(l)));
+            g.drawLine(xx, y + h, xx, y + h - 4);
+            g.drawString(l, lx, y + h + 14);
         }
     }
 
@@ -160,6 +180,7 @@ final class DexterityPanel extends JPanel {
         g.setColor(Color.LIGHT_GRAY);
         g.drawLine(x, cy, x + size, cy);
         g.drawLine(cx, y + 15, cx, y + 15 + size);
+        drawProjectionTicks(g, p, scale, cx, cy, size);
         Ellipsoid.Shadow s = e.shadow(p);
         AffineTransform keep = g.getTransform();
         g.translate(cx + s.cx * scale, cy - s.cy * scale);
@@ -175,6 +196,29 @@ final class DexterityPanel extends JPanel {
             g.drawLine(ox, oy, ox + (int) Math.round(a[0] * scale), oy - (int) Math.round(a[1] * scale));
         }
         g.setStroke(new BasicStroke(1));
+    }
+
+    private static final String[] AXIS_NAMES = {"x", "y", "z"};
+
+    // m/s^2 along the plane's two axes (one scale for the three views), their names at the ends.
+    private static void drawProjectionTicks(Graphics2D g, int p, double scale, int cx, int cy, int size) {
+        if (!(scale > 0)) return;
+        g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 10));
+        java.awt.FontMetrics fm = g.getFontMetrics();
+        double half = 0.5 * size / scale, step = Ticks.step(2 * half * 0.9, 5);
+        for (double v : Ticks.values(-half * 0.9, half * 0.9, step)) {
+            if (v == 0) continue;
+            int d = (int) Math.round(v * scale);
+            String l = Ticks.label(v, step);
+            g.setColor(Color.LIGHT_GRAY);
+            g.drawLine(cx + d, cy - 3, cx + d, cy + 3);
+            g.drawLine(cx - 3, cy - d, cx + 3, cy - d);
+            g.setColor(Color.DARK_GRAY);
+            g.drawString(l, cx + d - fm.stringWidth(l) / 2, cy + 14);
+            g.drawString(l, cx - 5 - fm.stringWidth(l), cy - d + 4);
+        }
+        g.drawString(AXIS_NAMES[Ellipsoid.PLANES[p][0]], cx + size / 2 - 8, cy - 4);
+        g.drawString(AXIS_NAMES[Ellipsoid.PLANES[p][1]], cx + 5, cy - size / 2 + 10);
     }
 
     private static void drawAxes(Graphics2D g, Ellipsoid e, int x, int y) {
