@@ -1,13 +1,15 @@
 """The dexmon lcm-spy plugins in lcm-spy itself (make spy's command line, under Xvfb, on a
-private udpm port), fed known messages published here 20 times a second, each plugin opened
-from its channel's context menu (xdotool): the gauge's band indicator shows the band colour of
-the published I_mean against the published thresholds (not the YAML's defaults), an invalid
-dexterity_t shows INVALID's colour, the alarm list shows the expected rows in ISA-18.2 order
-by their priority and state markers, the bus view its bus state and per-id health squares.
-Screenshots: build/spy_plugins/*.png."""
+private udpm port), fed known messages published here 20 times a second, each stamped with
+the time it is sent as a live dexmond stamps them (views whose messages stop, STALE, are
+test_spy_stale.py's), each plugin opened from its channel's context menu (xdotool): the
+gauge's band indicator shows the band colour of the published I_mean against the published
+thresholds (not the YAML's defaults), an invalid dexterity_t shows INVALID's colour, the
+alarm list shows the expected rows in ISA-18.2 order by their priority and state markers, the
+bus view its bus state and per-id health squares. Screenshots: build/spy_plugins/*.png."""
 import os
 import sys
 import threading
+import time
 
 import lcm
 import pytest
@@ -22,11 +24,12 @@ from dexmon import alarm_t, dexterity_t, monitor_status_t  # noqa: E402
 OK, WARNING, CRITICAL, ADVISORY, INVALID, UNKNOWN = 0x00B050, 0xFFA000, 0xE00000, 0x00A0E0, 0x8000A0, 0x808080
 SHELVED, SUPPRESSED, UNACKED, ACKED = 0x40C0C0, 0xB0B0B0, 0xFF00FF, 0x004080
 SHOTS = os.path.join(ROOT, BUILD, "spy_plugins")
+T0_US = int(time.time() * 1e6)  # the alarms changed this long before the test's start
 
 
 def dexterity(i_mean, valid, warning=0.42, critical=0.20):
     d = dexterity_t()
-    d.utime, d.valid, d.invalid_reasons = 1765000000000000, valid, 0 if valid else dexterity_t.INVALID_NODE_LOST
+    d.utime, d.valid, d.invalid_reasons = T0_US, valid, 0 if valid else dexterity_t.INVALID_NODE_LOST
     d.sync_counter, d.pressure_mpa, d.depth_m, d.oil_temperature_c, d.oil = 7, 45.0, 4500.0, 2.0, "hydraulic_22"
     d.viscosity_cst, d.viscosity_pa_s, d.viscosity_table_pa_s, d.viscosity_ratio = 480.0, 0.42, 0.42, 1.0
     d.num_joints = 6
@@ -45,7 +48,7 @@ def dexterity(i_mean, valid, warning=0.42, critical=0.20):
 
 def alarm(code, inst, name, sev, state, seq, age_s):
     a = alarm_t()
-    a.utime, a.seq, a.code, a.name, a.instance = 1765000000000000 - int(age_s * 1e6), seq, code, name, inst
+    a.utime, a.seq, a.code, a.name, a.instance = T0_US - int(age_s * 1e6), seq, code, name, inst
     a.severity, a.state, a.active, a.value, a.threshold, a.unit = sev, state, True, 0.1, 0.2, "m"
     a.text, a.operator_id = f"{name}: test", "alice" if state == alarm_t.STATE_ACKED else ""
     return a
@@ -63,7 +66,7 @@ ROWS = [(CRITICAL, UNACKED), (WARNING, UNACKED), (WARNING, ACKED), (SUPPRESSED, 
 
 def status():
     s = monitor_status_t()
-    s.utime, s.source, s.uptime_s = 1765000000000000, "test", 10.0
+    s.utime, s.source, s.uptime_s = T0_US, "test", 10.0
     ids = [0x080, 0x181, 0x182, 0x701]
     s.num_ids, s.can_id = len(ids), ids
     s.frames_ok, s.frames_ok_some_lost = [100, 100, 100, 0], [0, 3, 0, 0]
@@ -84,6 +87,8 @@ class Publisher(threading.Thread):
     def run(self):
         while not self.stop.wait(0.05):
             for ch, m in self.msgs():
+                if not isinstance(m, alarm_t):  # an alarm's utime is its change's, repeated
+                    m.utime = int(time.time() * 1e6)
                 self.lc.publish(ch, m.encode())
 
 

@@ -1,5 +1,6 @@
 // The dexterity view (DexterityPlugin): draws the newest dexterity_t with Gauge, Ellipsoid
-// and Readout. The band indicator (the square left of the value) is the colour the Xvfb test reads.
+// and Readout, STALE (Freshness) once it is old. The band indicator (the square left of the
+// value) is the colour the Xvfb tests read.
 package dexmon.spy;
 
 import dexmon.dexterity_t;
@@ -17,11 +18,16 @@ import javax.swing.JPanel;
 final class DexterityPanel extends JPanel {
     static final int IND_X = 20, IND_Y = 40, IND = 60; // the band indicator square
     private final Gauge.Trend trend = new Gauge.Trend(300);
+    private final Freshness fresh = new Freshness(Freshness.DEXTERITY, Freshness.SYSTEM);
     private dexterity_t last;
 
-    synchronized void update(dexterity_t d) {
+    synchronized void update(dexterity_t d) { update(d, Freshness.SYSTEM.monoNs()); }
+
+    // d, received at rxMonoNs (System.nanoTime's clock, lcm-spy's too).
+    synchronized void update(dexterity_t d, long rxMonoNs) {
         last = d;
         trend.add(d.utime, d.i_mean_m, !Readout.invalid(d));
+        fresh.received(d.utime, rxMonoNs);
     }
 
     @Override
@@ -31,10 +37,13 @@ final class DexterityPanel extends JPanel {
         g.setRenderingHint(RenderingHints.KEY_ANTIALIASING, RenderingHints.VALUE_ANTIALIAS_ON);
         dexterity_t d;
         double[][] pts;
+        Freshness.Age age;
         synchronized (this) {
             d = last;
             pts = trend.points();
+            age = fresh.age();
         }
+        View.drawAge(g, age, IND_X, 20);
         g.setFont(new Font(Font.SANS_SERIF, Font.BOLD, 16));
         g.setColor(Color.BLACK);
         if (d == null) {
@@ -44,8 +53,8 @@ final class DexterityPanel extends JPanel {
         }
         Gauge gauge = Gauge.of(d);
         boolean invalid = Readout.invalid(d);
-        Gauge.Band band = gauge.band(d.i_mean_m, !invalid);
-        drawGauge(g, d, gauge, band);
+        Gauge.Band band = age.stale() ? Gauge.Band.STALE : gauge.band(d.i_mean_m, !invalid);
+        drawGauge(g, d, gauge, band, invalid);
         drawTrend(g, gauge, pts, 46, 150, 414, 150);
         drawTorque(g, d, 20, 340, 440, 190);
         drawOil(g, d, 20, 560);
@@ -53,9 +62,13 @@ final class DexterityPanel extends JPanel {
         double scale = e.scale(230);
         for (int p = 0; p < 3; ++p) drawProjection(g, e, p, scale, 500 + (p % 2) * 250, 30 + (p / 2) * 270, 230);
         drawAxes(g, e, 750, 330);
-        if (invalid) {
+        if (age.stale()) {
+            String was = invalid ? "the last one INVALID" : String.format("the last I_mean %.3f m", d.i_mean_m);
+            View.drawStale(g, this, "STALE", age.text() + ", since " + age.since(), was);
+            fill(g, Palette.STALE, IND_X, IND_Y, IND, IND); // the indicator stays exact under the veil
+        } else if (invalid) {
             drawInvalid(g, d);
-            fill(g, Palette.INVALID, IND_X, IND_Y, IND, IND); // the indicator stays exact under the veil
+            fill(g, Palette.INVALID, IND_X, IND_Y, IND, IND);
         }
     }
 
@@ -64,7 +77,7 @@ final class DexterityPanel extends JPanel {
         g.fillRect(x, y, w, h);
     }
 
-    private void drawGauge(Graphics2D g, dexterity_t d, Gauge gauge, Gauge.Band band) {
+    private void drawGauge(Graphics2D g, dexterity_t d, Gauge gauge, Gauge.Band band, boolean invalid) {
         fill(g, Gauge.colour(band), IND_X, IND_Y, IND, IND);
         int x = IND_X + IND + 15, y = IND_Y + 30, w = 440 - IND - 15, h = 30;
         double crit = Double.isNaN(gauge.criticalM) ? 0 : gauge.criticalM;
@@ -73,7 +86,7 @@ final class DexterityPanel extends JPanel {
         fill(g, 0xF6C8C8, x, y, xc - x, h);
         fill(g, 0xFBE3B8, xc, y, xw - xc, h);
         fill(g, 0xCDEBD6, xw, y, x + w - xw, h);
-        if (band != Gauge.Band.INVALID) {
+        if (!invalid) {
             int xv = x + (int) (w * gauge.fraction(d.i_mean_m));
             fill(g, Gauge.colour(band), x, y + 8, xv - x, h - 16);
             g.setColor(Color.BLACK);
@@ -82,7 +95,8 @@ final class DexterityPanel extends JPanel {
         g.setColor(Color.BLACK);
         g.drawRect(x, y, w, h);
         g.setFont(new Font(Font.SANS_SERIF, Font.BOLD, 20));
-        String v = band == Gauge.Band.INVALID ? "I_mean: INVALID" : String.format("I_mean %.3f m  %s", d.i_mean_m, band);
+        String v = invalid ? "I_mean: INVALID" + (band == Gauge.Band.STALE ? "  STALE" : "")
+                           : String.format("I_mean %.3f m  %s", d.i_mean_m, band);
         g.drawString(v, x, y - 8);
         g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 11));
         g.drawString(String.format("DEXTERITY_LOW warning %s m, critical %s m; scale 0..%.1f m", num(gauge.warningM),

@@ -1,5 +1,6 @@
 // lcm-spy plugin for dexterity_t: the I_mean gauge against DEXTERITY_LOW's bands, its trend,
-// the ellipsoid in three projections with the 1-s reach, the torque bars, the oil, INVALID.
+// the ellipsoid in three projections with the 1-s reach, the torque bars, the oil, INVALID,
+// the age of the newest message and STALE.
 package dexmon.spy;
 
 import dexmon.dexterity_t;
@@ -18,7 +19,7 @@ public class DexterityPlugin implements SpyPlugin {
         return new AbstractAction("dexmon: dexterity gauge and ellipsoid") {
             public void actionPerformed(ActionEvent e) {
                 DexterityPanel p = new DexterityPanel();
-                if (cd.last instanceof dexterity_t) p.update((dexterity_t) cd.last);
+                if (cd.last instanceof dexterity_t) p.update((dexterity_t) cd.last, cd.last_utime * 1000);
                 View.subscribe(View.lcm(), cd.name, (lcm, channel, ins) -> {
                     try {
                         p.update(new dexterity_t(ins));

@@ -5,7 +5,7 @@ package dexmon.spy;
 import java.util.ArrayDeque;
 
 public final class Gauge {
-    public enum Band { OK, WARNING, CRITICAL, INVALID, UNKNOWN }
+    public enum Band { OK, WARNING, CRITICAL, INVALID, STALE, UNKNOWN }
 
     public final double warningM, criticalM, deadbandM; // NaN: that level is disabled (dexmond sends 0)
     public final double fullScaleM;                     // the gauge's top, m
@@ -41,6 +41,7 @@ public final class Gauge {
         case WARNING: return Palette.WARNING;
         case CRITICAL: return Palette.CRITICAL;
         case INVALID: return Palette.INVALID;
+        case STALE: return Palette.STALE;
         default: return Palette.UNKNOWN;
         }
     }

@@ -11,6 +11,7 @@ public final class Palette {
     public static final int ADVISORY = 0x00A0E0;  // advisory / low priority: blue
     public static final int INVALID = 0x8000A0;   // the output is not valid: purple, never a band colour
     public static final int UNKNOWN = 0x808080;   // nothing received yet, or no band configured
+    public static final int STALE = 0x707070;     // the view's data is old (Freshness): grey, never a band colour
     public static final int SHELVED = 0x40C0C0;   // state markers: shelved
     public static final int SUPPRESSED = 0xB0B0B0;
     public static final int OUT_OF_SERVICE = 0x606060;

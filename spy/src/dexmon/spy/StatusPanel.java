@@ -1,5 +1,6 @@
 // The bus-health view (StatusPlugin): the bus state square, the counters, a row per CAN id
-// with its health square and frames by verdict, the nodes with their NMT state.
+// with its health square and frames by verdict, the nodes with their NMT state; the age of
+// the newest STATUS, and STALE (Freshness) with the bus lamp grey once it is old.
 package dexmon.spy;
 
 import dexmon.monitor_status_t;
@@ -10,26 +11,47 @@ import java.awt.Graphics2D;
 import javax.swing.JPanel;
 
 final class StatusPanel extends JPanel {
+    static final int LAMP = 40; // the bus state square at (10, 10), the colour the Xvfb tests read
+    private final Freshness fresh = new Freshness(Freshness.STATUS, Freshness.SYSTEM);
     private monitor_status_t last;
 
-    synchronized void update(monitor_status_t m) { last = m; }
+    synchronized void update(monitor_status_t m) { update(m, Freshness.SYSTEM.monoNs()); }
+
+    // m, received at rxMonoNs (System.nanoTime's clock, lcm-spy's too).
+    synchronized void update(monitor_status_t m, long rxMonoNs) {
+        last = m;
+        fresh.received(m.utime, rxMonoNs);
+    }
 
     @Override
     protected void paintComponent(Graphics g0) {
         super.paintComponent(g0);
         Graphics2D g = (Graphics2D) g0;
         monitor_status_t m;
+        Freshness.Age age;
         synchronized (this) {
             m = last;
+            age = fresh.age();
         }
         g.setFont(new Font(Font.SANS_SERIF, Font.BOLD, 16));
         g.setColor(Color.BLACK);
         if (m == null) {
             g.drawString("waiting for a monitor_status_t ...", 20, 30);
+            View.drawAge(g, age, 20, 50);
             return;
         }
+        drawBody(g, m);
+        View.drawAge(g, age, 60, 62);
+        if (age.stale()) {
+            View.drawStale(g, this, "STALE", age.text() + ", since " + age.since(), "the bus as the last STATUS had it");
+            g.setColor(View.rgb(Palette.STALE));
+            g.fillRect(10, 10, LAMP, LAMP);
+        }
+    }
+
+    private void drawBody(Graphics2D g, monitor_status_t m) {
         g.setColor(View.rgb(BusHealth.busColour(m.bus_state)));
-        g.fillRect(10, 10, 40, 40);
+        g.fillRect(10, 10, LAMP, LAMP);
         g.setColor(Color.BLACK);
         g.drawString(BusHealth.busState(m.bus_state) + "   " + m.source, 60, 28);
         g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 12));

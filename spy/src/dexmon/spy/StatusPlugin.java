@@ -1,5 +1,5 @@
 // lcm-spy plugin for monitor_status_t: frames per CAN id by E2E verdict, kernel drops, bus
-// state, the nodes' NMT states, latency.
+// state, the nodes' NMT states, latency; the age of the newest STATUS and STALE.
 package dexmon.spy;
 
 import dexmon.monitor_status_t;
@@ -18,7 +18,7 @@ public class StatusPlugin implements SpyPlugin {
         return new AbstractAction("dexmon: bus health") {
             public void actionPerformed(ActionEvent e) {
                 StatusPanel p = new StatusPanel();
-                if (cd.last instanceof monitor_status_t) p.update((monitor_status_t) cd.last);
+                if (cd.last instanceof monitor_status_t) p.update((monitor_status_t) cd.last, cd.last_utime * 1000);
                 View.subscribe(View.lcm(), cd.name, (lcm, channel, ins) -> {
                     try {
                         p.update(new monitor_status_t(ins));

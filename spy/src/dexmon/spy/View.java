@@ -1,11 +1,15 @@
 // What the three plugins share: lcm-spy's own LCM URL (its --lcm-url / -l argument), a
 // subscription of the plugin's channels on a private LCM of that URL, and the frame lcm-spy
 // gives a plugin (a JDesktopPane in a window named after the channel) filled with one panel
-// that repaints 10 times a second.
+// that repaints 10 times a second (its own clock: a view ages with nothing received); the
+// STALE veil and the age line the three views draw.
 package dexmon.spy;
 
 import java.awt.Color;
+import java.awt.BasicStroke;
 import java.awt.Dimension;
+import java.awt.Font;
+import java.awt.Graphics2D;
 import java.awt.Window;
 import java.io.IOException;
 import javax.swing.JComponent;
@@ -68,4 +72,33 @@ final class View {
     }
 
     static Color rgb(int c) { return new Color(c); }
+
+    static final int BANNER_W = 470, BANNER_H = 96;
+
+    // The STALE state over a whole panel, distinct from INVALID's purple veil: the data stays
+    // readable under a grey veil, a grey border, and a grey banner at the bottom right with the
+    // word and what is old (up to two lines). The caller draws its lamp in Palette.STALE after.
+    static void drawStale(Graphics2D g, JComponent p, String word, String... detail) {
+        int w = p.getWidth(), h = p.getHeight();
+        g.setColor(new Color(0x70, 0x70, 0x70, 110));
+        g.fillRect(0, 0, w, h);
+        g.setColor(rgb(Palette.STALE));
+        g.setStroke(new BasicStroke(6));
+        g.drawRect(3, 3, w - 7, h - 7);
+        g.setStroke(new BasicStroke(1));
+        int x = Math.max(10, w - BANNER_W - 20), y = Math.max(60, h - BANNER_H - 20);
+        g.fillRect(x, y, BANNER_W, BANNER_H);
+        g.setColor(Color.WHITE);
+        g.setFont(new Font(Font.SANS_SERIF, Font.BOLD, 40));
+        g.drawString(word, x + 14, y + 44);
+        g.setFont(new Font(Font.SANS_SERIF, Font.BOLD, 13));
+        for (int i = 0; i < detail.length && i < 2; ++i) g.drawString(detail[i], x + 14, y + 66 + 18 * i);
+    }
+
+    // The age line: "DEXTERITY 0.0 s old (STALE past 0.5 s)".
+    static void drawAge(Graphics2D g, Freshness.Age a, int x, int y) {
+        g.setColor(a.stale() ? rgb(Palette.STALE) : Color.DARK_GRAY);
+        g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 11));
+        g.drawString(a.text(), x, y);
+    }
 }

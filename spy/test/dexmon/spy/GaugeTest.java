@@ -38,6 +38,7 @@ public class GaugeTest {
         assertEquals(0xFFA000, Gauge.colour(Gauge.Band.WARNING));
         assertEquals(0xE00000, Gauge.colour(Gauge.Band.CRITICAL));
         assertEquals(0x8000A0, Gauge.colour(Gauge.Band.INVALID));
+        assertEquals(0x707070, Gauge.colour(Gauge.Band.STALE));
     }
 
     @Test
