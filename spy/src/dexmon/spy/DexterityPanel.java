@@ -121,14 +121,15 @@ final class DexterityPanel extends JPanel {
         double t1 = pts[pts.length - 1][0], t0 = t1 - 300;
         g.setColor(Color.BLACK);
         int px = -1, py = -1;
-        for (double[] p : pts) {
+        for (double[] p : pts) { // Gauge.Trend's buckets: the line through the last values, each min..max
             if (Double.isNaN(p[1])) {
                 px = -1;
                 continue;
             }
-            int qx = x + (int) (w * (p[0] - t0) / 300), qy = y + h - (int) (h * gauge.fraction(p[1]));
+            int qx = x + (int) (w * (p[0] - t0) / 300), qy = y + h - (int) (h * gauge.fraction(p[3]));
+            g.drawLine(qx, y + h - (int) (h * gauge.fraction(p[1])), qx, y + h - (int) (h * gauge.fraction(p[2])));
             if (px >= 0) g.drawLine(px, py, qx, qy);
-            px = qx;
+            px = p[4] > 0 ? -1 : qx; // an invalid sample breaks the line
             py = qy;
         }
     }

@@ -52,20 +52,47 @@ public final class Gauge {
         return Math.max(0, Math.min(1, m / fullScaleM));
     }
 
-    // The trend: (time s, I_mean m or NaN while invalid) over the last `windowS` seconds.
+    // The trend over the last `windowS` seconds as an envelope: per bucket of windowS / BUCKETS
+    // (0.5 s of 5 min, under a pixel of the plot) {first sample's time s, least, largest and last
+    // valid I_mean m (NaN: none), 1 if a sample was invalid}. The plot draws at most BUCKETS of
+    // them whatever the rate (500 Hz would be 150,000 samples, a paint too slow to show STALE).
     public static final class Trend {
+        static final int BUCKETS = 600;
         public final double windowS;
-        private final ArrayDeque<double[]> points = new ArrayDeque<>();
+        private final double bucketS;
+        private final ArrayDeque<double[]> buckets = new ArrayDeque<>();
+        private double lastT = Double.NEGATIVE_INFINITY;
 
-        public Trend(double windowS) { this.windowS = windowS; }
+        public Trend(double windowS) {
+            this.windowS = windowS;
+            this.bucketS = windowS / BUCKETS;
+        }
 
         public void add(long utime, double iMeanM, boolean valid) {
             double t = utime * 1e-6;
-            if (!points.isEmpty() && t < points.peekLast()[0]) points.clear(); // the source restarted
-            points.addLast(new double[] {t, valid ? iMeanM : Double.NaN});
-            while (points.peekFirst()[0] < t - windowS) points.removeFirst();
+            if (t < lastT) buckets.clear(); // the source restarted
+            lastT = t;
+            double[] b = buckets.peekLast();
+            if (b == null || Math.floor(t / bucketS) != Math.floor(b[0] / bucketS)) {
+                b = new double[] {t, Double.NaN, Double.NaN, Double.NaN, 0};
+                buckets.addLast(b);
+            }
+            if (!valid || Double.isNaN(iMeanM)) {
+                b[4] = 1;
+            } else {
+                b[1] = Double.isNaN(b[1]) ? iMeanM : Math.min(b[1], iMeanM);
+                b[2] = Double.isNaN(b[2]) ? iMeanM : Math.max(b[2], iMeanM);
+                b[3] = iMeanM;
+            }
+            while (buckets.peekFirst()[0] < t - windowS) buckets.removeFirst();
         }
 
-        public double[][] points() { return points.toArray(new double[0][]); }
+        // A copy: the painter reads it while samples come.
+        public double[][] points() {
+            double[][] out = new double[buckets.size()][];
+            int i = 0;
+            for (double[] b : buckets) out[i++] = b.clone();
+            return out;
+        }
     }
 }

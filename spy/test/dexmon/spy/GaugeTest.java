@@ -3,6 +3,7 @@ package dexmon.spy;
 import static org.junit.Assert.assertArrayEquals;
 import static org.junit.Assert.assertEquals;
 
+import java.util.Arrays;
 import org.junit.Test;
 
 public class GaugeTest {
@@ -71,5 +72,32 @@ public class GaugeTest {
         assertEquals(NaN, p[20][1], 0); // 500 s was invalid
         t.add(0, 1, true);              // the source restarted: the trend starts again
         assertEquals(1, t.points().length);
+    }
+
+    // 500 Hz for 5 min: one bucket per 0.5 s (600), each with the least, largest and last
+    // I_mean of its 250 samples; an invalid one marks its bucket, and a bucket of invalid ones
+    // has no value.
+    @Test
+    public void test_gauge_trend_envelope() {
+        Gauge.Trend t = new Gauge.Trend(300);
+        long u0 = 1765000000000000L;
+        for (int i = 0; i < 150000; ++i) {
+            long u = u0 + i * 2000L;
+            t.add(u, 0.3 + 0.1 * Math.sin(i * 0.01), !(i >= 1000 && i < 1250) && i != 3001);
+        }
+        double[][] p = t.points();
+        assertEquals(600, p.length);
+        assertEquals(u0 * 1e-6, p[0][0], 1e-6);
+        double lo = 1, hi = 0;
+        for (int i = 500; i < 750; ++i) {
+            lo = Math.min(lo, 0.3 + 0.1 * Math.sin(i * 0.01));
+            hi = Math.max(hi, 0.3 + 0.1 * Math.sin(i * 0.01));
+        }
+        assertArrayEquals(new double[] {lo, hi, 0.3 + 0.1 * Math.sin(749 * 0.01), 0}, Arrays.copyOfRange(p[2], 1, 5),
+                          1e-12);
+        assertEquals(NaN, p[4][1], 0); // samples 1000..1249: all invalid
+        assertEquals(1, p[4][4], 0);
+        assertEquals(1, p[12][4], 0);  // sample 3001 invalid, the rest of its bucket valid
+        assertEquals(0.3 + 0.1 * Math.sin(3249 * 0.01), p[12][3], 1e-12);
     }
 }
