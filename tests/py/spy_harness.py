@@ -9,7 +9,7 @@ import subprocess
 import time
 
 import numpy as np
-from PIL import Image
+from PIL import Image, ImageGrab
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BUILD = os.environ.get("BUILD", "build")
@@ -60,27 +60,49 @@ class Spy:
 
     def open_plugin(self, row, channel, size=(1020, 770), at=(0, 170)):
         """Opens the plugin of the channel table's row (sorted by name, 16 px a row) and returns
-        its window id, once lcm-spy made the window named after the channel."""
+        its window id, once lcm-spy made the window named after the channel: a right click,
+        then (once the menu shows: keys before it would go to the table) its second entry."""
+        y = 27 + 16 * row
+        below = lambda: self.grab()[y + 18:y + 40, 205:315]  # the menu's entries, in the names' column  # noqa
+
         def attempt():
-            self.x("mousemove", "--window", self.main, "200", str(27 + 16 * row), "click", "3")
+            if self.search(f"^{channel}$"):  # the last attempt's, come late
+                return self.search(f"^{channel}$")
+            before = below()
+            self.x("mousemove", "--window", self.main, "200", str(y), "click", "3")
+            until("the row's context menu", lambda: not np.array_equal(below(), before), 5)
             self.x("key", "Down", "Down", "Return")
-            return until(f"the {channel} plugin window", lambda: self.search(f"^{channel}$"), 3)
+            return until(f"the {channel} plugin window", lambda: self.search(f"^{channel}$"), 10)
         for _ in range(20):  # the row exists once the channel's first message arrived
             try:
-                win = attempt()[0]
+                wins = attempt()
                 break
             except AssertionError:
                 self.x("key", "Escape")
         else:
             raise AssertionError(f"no plugin window for {channel}")
+        win = wins[0]
+        self.hide_others(channel, win)
         self.x("windowsize", win, str(size[0]), str(size[1]))
         self.x("windowmove", win, str(at[0]), str(at[1]))
         return win
+
+    def hide_others(self, channel, win):
+        """Unmaps the channel's plugin windows other than win: two attempts of open_plugin that
+        both answered (a busy machine), the late one covering other views at lcm-spy's place."""
+        for extra in self.search(f"^{channel}$"):
+            if extra != win:
+                self.x("windowunmap", extra)
 
     def shot(self, win, path):
         subprocess.run(["import", "-window", win, path + ".tmp.png"], env=self.env, check=True, timeout=30)
         os.replace(path + ".tmp.png", path)
         return np.asarray(Image.open(path).convert("RGB")).astype(int)
+
+    def grab(self):
+        """The whole screen now, as an RGB uint8 array: PIL's grab over XCB, no process and no
+        file, quick enough to poll a few times a second on a busy machine."""
+        return np.asarray(ImageGrab.grab(xdisplay=self.env["DISPLAY"]).convert("RGB"))
 
     def close(self):
         for p in (self.spy, self.xvfb):

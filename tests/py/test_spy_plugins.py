@@ -149,16 +149,18 @@ def test_spy_plugins_bus_health(spy):
     try:
         win = spy.open_plugin(2, "DEXMON_STATUS", size=(1020, 500))
         png = os.path.join(SHOTS, "status.png")
-        img = until("the bus state square", lambda: (lambda i: i if squares(i, OK, 40) else None)(
-            spy.shot(win, png)), 30)
         # Per id: 0x080 ok, 0x181 lost (amber), 0x182 wrong CRC (red), 0x701 none (grey); nodes:
-        # node 1 operational (green), node 16 lost (red).
-        ids = sorted(y for c in (OK, WARNING, CRITICAL, UNKNOWN) for x, y in squares(img, c, 14) if x < 40)
-        assert len(ids) == 4
+        # node 1 operational (green), node 16 lost (red). Waits for the whole picture (a view
+        # just opened may be drawn in a frame not yet its size).
+        def picture():
+            img = spy.shot(win, png)
+            ids = sorted(y for c in (OK, WARNING, CRITICAL, UNKNOWN) for x, y in squares(img, c, 14) if x < 40)
+            nodes = sorted((y, c) for c in (OK, CRITICAL) for x, y in squares(img, c, 16) if x > 600)
+            return (img, ids, nodes) if squares(img, OK, 40) and len(ids) == 4 and len(nodes) == 2 else None
+        img, ids, nodes = until("the bus state square, 4 ids and 2 nodes", picture, 30)
         colours = [next(c for c in (OK, WARNING, CRITICAL, UNKNOWN) for x, yy in squares(img, c, 14)
                         if x < 40 and yy == y) for y in ids]
         assert colours == [OK, WARNING, CRITICAL, UNKNOWN]
-        nodes = sorted((y, c) for c in (OK, CRITICAL) for x, y in squares(img, c, 16) if x > 600)
         assert [c for _, c in nodes] == [OK, CRITICAL]
     finally:
         pub.stop.set()
