@@ -37,9 +37,9 @@ def until(what, fn, timeout_s=60.0):
 
 
 class Spy:
-    def __init__(self, url, tmp):
+    def __init__(self, url, tmp, screen="1400x1000"):
         r, w = os.pipe()
-        self.xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "1400x1000x24", "-nolisten",
+        self.xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", screen + "x24", "-nolisten",
                                       "tcp"], pass_fds=(w,), stderr=subprocess.DEVNULL)
         os.close(w)
         with os.fdopen(r) as f:
