@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """make demo's live terminal view: subscribes to dexmond's LCM channels and keeps one status
 line up to date (replay progress, pressure, depth, viscosity, I_mean, validity, active
-alarms); every alarm state change is printed on a line of its own above it.
+alarms); every alarm state change is printed on a line of its own above it. Once DEXTERITY
+stops (demo/freshness.py: past 0.5-1 s) the line says STALE, for how long and since when,
+before the last values; "dexmond silent" once STATUS stops before any DEXTERITY came.
 
 usage: live_view.py [--url URL] [--prefix DEXMON_] [--duration-s S] [--speed X]
                     [--ready-file F] [--plain]
@@ -16,6 +18,7 @@ import signal
 import sys
 import time
 
+import freshness
 import lcm
 from dexmon import alarm_t, dexterity_t, monitor_status_t
 
@@ -41,18 +44,22 @@ class View:
         self.n_valid = 0
         self.last_plain = 0.0
         self.line_open = False
+        self.fresh_dex = freshness.Freshness(freshness.DEXTERITY)
+        self.fresh_status = freshness.Freshness(freshness.STATUS)
 
     def rec_s(self, utime):
         return (utime - self.t0) / 1e6 * self.a.speed if self.t0 is not None else 0.0
 
     def on_dex(self, _ch, data):
         d = dexterity_t.decode(data)
-        if self.t0 is None:
+        if self.t0 is None or (self.dex is not None and d.utime < self.dex.utime):  # a new dexmond
             self.t0 = d.utime
         self.dex = d
+        self.fresh_dex.received(d.utime)
 
     def on_status(self, _ch, data):
         self.status = monitor_status_t.decode(data)
+        self.fresh_status.received(self.status.utime)
 
     def on_alarm(self, _ch, data):
         a = alarm_t.decode(data)
@@ -77,7 +84,13 @@ class View:
     def line(self):
         d, s = self.dex, self.status
         if d is None:
-            return "waiting for dexmond ..." if s is None else f"dexmond up ({s.source}), waiting for frames ..."
+            st = self.fresh_status.age()
+            if s is None:
+                return "waiting for dexmond ..."
+            if st.stale:
+                return f"dexmond silent: {st.text()}, since {st.since()}"
+            return f"dexmond up ({s.source}), waiting for frames ..."
+        age = self.fresh_dex.age()
         t = self.rec_s(d.utime)
         if self.a.duration_s and t > self.a.duration_s + 1:
             prog = f"replay over, {self.a.duration_s:.0f} s"
@@ -88,7 +101,8 @@ class View:
         why = ",".join(n for b, n in REASONS if d.invalid_reasons & b)
         val = "valid" if d.valid else f"INVALID ({why})"
         al = self.alarm_summary()
-        return (f"[{prog}] p {d.pressure_mpa:7.2f} MPa  depth {d.depth_m:6.0f} m  nu {d.viscosity_cst:7.1f} cSt"
+        head = f"[STALE: {age.text()}, since {age.since()}] the last:" if age.stale else f"[{prog}]"
+        return (f"{head} p {d.pressure_mpa:7.2f} MPa  depth {d.depth_m:6.0f} m  nu {d.viscosity_cst:7.1f} cSt"
                 f"  I_mean {d.i_mean_m:.3f} m  {val}  | {al}")
 
     def alarm_summary(self):
