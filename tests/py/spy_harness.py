@@ -4,6 +4,7 @@ channel's plugin from its row's context menu (right click, the second entry: the
 lcm-spy's own structure viewer) and screenshots the plugin's window, waiting for each step's
 result (a window exists, a pixel condition holds), never for a fixed time."""
 import os
+import re
 import shlex
 import subprocess
 import time
@@ -83,9 +84,17 @@ class Spy:
             raise AssertionError(f"no plugin window for {channel}")
         win = wins[0]
         self.hide_others(channel, win)
+        # lcm-spy shows the window at its 500x400, then the plugin sizes it (after opening its
+        # LCM): resized before that, the window would grow back, reaching off the screen.
+        until(f"the {channel} plugin's own size", lambda: self.geometry(win) not in (None, (500, 400)), 30)
         self.x("windowsize", win, str(size[0]), str(size[1]))
         self.x("windowmove", win, str(at[0]), str(at[1]))
+        until(f"the {channel} window at {size}", lambda: self.geometry(win) == tuple(size), 30)
         return win
+
+    def geometry(self, win):
+        m = re.search(r"Geometry: (\d+)x(\d+)", self.x("getwindowgeometry", win))
+        return (int(m.group(1)), int(m.group(2))) if m else None
 
     def hide_others(self, channel, win):
         """Unmaps the channel's plugin windows other than win: two attempts of open_plugin that
