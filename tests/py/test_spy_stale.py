@@ -1,8 +1,8 @@
 """A dead monitor's views turn STALE, and live again with a new one: lcm-spy with the three
 dexmon plugins (under Xvfb, tests/py/spy_harness.py) on a live replay (dexmond --replay of
 the fault recording at real-time pace on a private udpm port, ttl=0); once every view shows
-live data, `kill -9` dexmond; each view must show STALE (the grey veil over the view and its
-lamp in STALE's grey, no band colour); then a new dexmond replays the recording again and
+live data, `kill -9` dexmond; each view must show STALE (the grey veil over the view, its
+banner in sight and its lamp in STALE's grey, no band colour); then a new dexmond replays the recording again and
 each view must be live again. Every wait grabs the screen until the state shows (upper bounds
 of 30 s and more, far above the views' bounds of 0.5 and 1.5 s), never a fixed time; the time
 from the kill to the first grab showing STALE, and from the restart to live, per view, are
@@ -25,9 +25,11 @@ DEXMOND = os.path.join(OUT, "bin", "dexmond")
 LOG = os.path.join(ROOT, "tests", "data", "faults.log.gz")
 SHOTS = os.path.join(ROOT, BUILD, "spy_stale")
 
-# spy/src/dexmon/spy/Palette.java, View.drawStale's veil (grey 0x70 at alpha 110 over white)
+# spy/src/dexmon/spy/Palette.java (STALE is a grey: R = G = B), View.drawStale's veil (STALE's
+# grey at alpha 110 over white)
 OK, WARNING, CRITICAL, INVALID, UNKNOWN, STALE = 0x00B050, 0xFFA000, 0xE00000, 0x8000A0, 0x808080, 0x707070
 VEIL_ON_WHITE = 255 - (255 - 0x70) * 110 / 255
+BANNER_PX = 470 * 96  # View.BANNER_W x BANNER_H, STALE's grey but for its words
 BANDS = (OK, WARNING, CRITICAL, INVALID, UNKNOWN)
 
 # The views: lcm-spy's row of the channel (sorted by name: ACTUATOR, ALARM, DEXTERITY,
@@ -52,17 +54,23 @@ def lamp_at(view, side, colours):
     return found[0] if len(found) == 1 else None
 
 
-def state(view, lamp, side, live_colours):
-    """"STALE", "LIVE" or None (neither, e.g. a repaint under way) from the lamp's colour (a
-    square of exactly side px at its place) and the veil."""
+def lamp_colour(view, lamp, side):
+    """The colour of the square of exactly side px at lamp (x, y), None if there is none."""
     x, y = lamp
     inner = view[y:y + side, x:x + side]
     c = inner[0, 0]
     around = (view[y - 1, x], view[y, x - 1], view[y + side, x], view[y, x + side])
     if not np.all(inner == c) or any(np.all(p == c) for p in around):
         return None
-    rgb, v = (int(c[0]) << 16) | (int(c[1]) << 8) | int(c[2]), veiled(view)
-    if rgb == STALE and v > 0.3:
+    return (int(c[0]) << 16) | (int(c[1]) << 8) | int(c[2])
+
+
+def state(view, rgb, live_colours):
+    """"STALE", "LIVE" or None (neither, e.g. a repaint under way) from the lamp's colour, the
+    veil and the banner."""
+    v = veiled(view)
+    inside = view[40:-20, 20:-20]  # not the title bar, the frame and the veil's border
+    if rgb == STALE and v > 0.3 and np.all(inside == STALE & 255, axis=2).sum() > 0.6 * BANNER_PX:
         return "STALE"
     if rgb in live_colours and v < 0.01:
         return "LIVE"
@@ -98,11 +106,11 @@ def wait_all(spy, lamps, want, timeout_s, t0, tag):
             view = img[y:y + h, x:x + w]
             if name in seen:
                 continue
-            now = state(view, lamps[name], side, live) if lamps.get(name) else None
-            if now is None:
+            rgb = lamp_colour(view, lamps[name], side) if lamps.get(name) else None
+            if rgb is None:
                 lamps[name] = lamp_at(view, side, live + (STALE,))
-                now = state(view, lamps[name], side, live) if lamps[name] else None
-            if now == want:
+                rgb = lamp_colour(view, lamps[name], side) if lamps[name] else None
+            if rgb is not None and state(view, rgb, live) == want:
                 seen[name] = t
         assert time.monotonic() < end, f"after {timeout_s} s, {want} only in {sorted(seen)}"
     Image.fromarray(img).save(os.path.join(SHOTS, tag + ".png"))
