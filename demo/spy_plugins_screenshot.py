@@ -20,7 +20,8 @@ from spy_harness import Spy, squares, until  # noqa: E402
 
 OUT = os.environ.get("OUT", "build/default")
 STALE = 0x707070  # spy/src/dexmon/spy/Palette.java
-LAMPS = {"spy-alarms": 20, "spy-dexterity": 60, "spy-status": 40}  # AlarmPanel.LAMP, DexterityPanel.IND, StatusPanel.LAMP
+# The lamps' sides: AlarmPanel.LAMP, DexterityPanel.IND, StatusPanel.LAMP
+LAMPS = {"spy-alarms": 20, "spy-dexterity": 60, "spy-status": 40}
 
 
 def main():
@@ -47,7 +48,7 @@ def main():
             until(f"{name} live", lambda: not squares(spy.shot(win, poll), STALE, LAMPS[name]), 60)
         shoot(spy, wins, dest, "")
         if d.poll() is not None:
-            raise SystemExit("spy_plugins_screenshot: the replay ended before the kill; the STALE shots would not show one")
+            raise SystemExit("spy_plugins_screenshot: the replay ended before the kill (no STALE shots of a kill)")
         d.kill()
         d.wait()
         for name, win in wins.items():

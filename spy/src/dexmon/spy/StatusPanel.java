@@ -43,7 +43,8 @@ final class StatusPanel extends JPanel {
         drawBody(g, m);
         View.drawAge(g, age, 60, 62);
         if (age.stale()) {
-            View.drawStale(g, this, "STALE", age.text() + ", since " + age.since(), "the bus as the last STATUS had it");
+            View.drawStale(g, this, "STALE", age.text() + ", since " + age.since(),
+                           "the bus as the last STATUS had it");
             g.setColor(View.rgb(Palette.STALE));
             g.fillRect(10, 10, LAMP, LAMP);
         }
