@@ -27,6 +27,7 @@ APT_PKGS=(
   xdotool imagemagick                                  # screenshots (import): lcm-spy test, demo/spy_screenshot.sh
   junit4                                               # unit tests of the lcm-spy plugins' model (spy/test)
   chromium                                             # dexmon report: the report test renders the HTML headless
+  python3-numpy python3-matplotlib                     # dexmon report and the plotters run with Debian's python3
 )
 
 missing=()
