@@ -27,20 +27,30 @@ std::string exe_dir()
 
 } // namespace
 
+std::string find_share(const std::string& name, const std::string& tree)
+{
+    if (const char* env = std::getenv("DEXMON_SHARE")) {
+        const std::string p = std::string(env) + "/" + name;
+        return exists(p) ? p : "";
+    }
+    const std::string bin = exe_dir();
+    for (const std::string& c : {bin + "/../share/dexmon/" + name, bin + "/" + tree})
+        if (exists(c)) return c;
+    return "";
+}
+
 int run_python_tool(const char* who, const std::string& script_name, const std::string& python,
                     const std::vector<std::string>& args)
 {
     const std::string bin = exe_dir();
-    std::string script;
-    if (const char* env = std::getenv("DEXMON_PLOT_SCRIPT")) script = env;
-    for (const std::string& c : {bin + "/../../../tools/" + script_name, bin + "/../share/dexmon/" + script_name})
-        if (script.empty() && exists(c)) script = c;
+    const std::string script = find_share(script_name, "../../../tools/" + script_name);
     std::string py = python;
     if (py.empty() && std::getenv("DEXMON_PYTHON")) py = std::getenv("DEXMON_PYTHON");
     if (py.empty() && exists(bin + "/../../venv/bin/python")) py = bin + "/../../venv/bin/python";
-    if (py.empty()) py = "python3";
+    if (py.empty()) py = exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     if (script.empty()) {
-        std::fprintf(stderr, "%s: %s not found (set DEXMON_PLOT_SCRIPT)\n", who, script_name.c_str());
+        std::fprintf(stderr, "%s: %s not found (in $DEXMON_SHARE, %s/../share/dexmon or the source tree)\n", who,
+                     script_name.c_str(), bin.c_str());
         return 1;
     }
     std::vector<char*> argv{const_cast<char*>(py.c_str()), const_cast<char*>(script.c_str())};
@@ -54,15 +64,14 @@ int run_python_tool(const char* who, const std::string& script_name, const std::
         ::_exit(127);
     }
     int status = 0;
-    if (pid < 0 || ::waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        std::fprintf(stderr, "%s: %s %s failed (%s %d)\n", who, py.c_str(), script.c_str(),
-                     WIFEXITED(status) ? "exit status" : "signal",
-                     WIFEXITED(status)     ? WEXITSTATUS(status)
-                     : WIFSIGNALED(status) ? WTERMSIG(status)
-                                           : -1);
+    if (pid < 0 || ::waitpid(pid, &status, 0) < 0) {
+        std::fprintf(stderr, "%s: cannot run %s: %s\n", who, py.c_str(), std::strerror(errno));
         return 1;
     }
-    return 0;
+    if (WIFEXITED(status) && WEXITSTATUS(status) != 127) return WEXITSTATUS(status);
+    if (WIFSIGNALED(status))
+        std::fprintf(stderr, "%s: %s %s died of signal %d\n", who, py.c_str(), script.c_str(), WTERMSIG(status));
+    return 1;
 }
 
 } // namespace dexmon
