@@ -1,422 +1,433 @@
 #!/usr/bin/env python3
-"""dexmon report's page (host/app/report.cpp checks the log's framing first): one
-self-contained HTML file of a recorded dive or tank run from an LCM event log of dexmond's
-messages (its recorder or lcm-logger), every figure a PNG embedded as base64.
+"""dexmon report's page: one self-contained HTML file of a recorded dive or tank run from an
+LCM event log of dexmond's messages (its recorder or lcm-logger), every figure a PNG embedded
+as base64. Runs with Debian's python3, numpy and matplotlib; reads the log with lcm_log.py
+and decodes with lcm-gen's Python types (--types), in one pass in bounded memory.
 
 Parts, each from the channels it needs (a channel is recognised by the end of its name, so any
 prefix works; a part whose channel is missing is left out with a note): I_mean against time,
-with DEXTERITY_LOW's bands as dexmond published them, and against depth with the paper's
-Table 2 (DEXTERITY); viscosity, table / used / measured (DEXTERITY, ACTUATOR); torque bounds
-tau_mod / tau_mod_dry per joint (DEXTERITY); the alarm timeline and every change with its cause
-and operator (ALARM); bus health and data quality (STATUS, DEXTERITY); I_mean per pressure
-plateau against Table 2 and `dexmon eval` of the same state (DEXTERITY, JOINT_STATE).
+with DEXTERITY_LOW's bands as dexmond published them, and against depth (DEXTERITY); viscosity,
+table / used / measured (DEXTERITY, ACTUATOR); torque bounds tau_mod / tau_mod_dry per joint
+(DEXTERITY); the alarm timeline and every change with its cause and operator (ALARM); bus health
+and data quality, gaps in the record (STATUS, DEXTERITY); I_mean per pressure plateau against
+`dexmon eval` of the same state (DEXTERITY, JOINT_STATE), and against the paper's Table 2 when
+the record is a tank run (plateaus at three or more of Table 2's depths) or with --paper-table.
+Each figure is a <figure id="fig-NAME" data-figure="NAME">.
 
-Each figure sits in a frame of its own colour (FIGURES) so that a screenshot shows which are
-there (tests/py/test_dive_report.py).
+A log cut inside an event (a recorder killed) or with a broken event header is read up to
+there with a one-line warning naming the byte offset; --strict makes it exit 2 instead.
+Exit 0; 1 when the report cannot be made (output directory, types, modules); 2 on a log that
+cannot be read or is not an LCM log, has no dexmon message, or is damaged with --strict.
+Every error is one line on stderr.
 
-usage: dive_report.py LOG --out DIR --config YAML --paper CSV --dexmon BIN
+usage: dive_report.py LOG --out DIR --types DIR --config YAML --paper CSV --dexmon BIN
+                      [--paper-table] [--strict]
 """
 import argparse
 import base64
 import csv
 import html
-import io
 import json
 import math
 import os
 import subprocess
 import sys
+import time
+import traceback
+from datetime import datetime, timezone
 
-import lcm
-import numpy as np
+import lcm_log
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "build", "lcm", "python"))
-from dexmon import actuator_health_t, alarm_t, dexterity_t, joint_state_t, monitor_status_t  # noqa: E402
-
-# channel suffix -> type
-TYPES = {"DEXTERITY": dexterity_t, "JOINT_STATE": joint_state_t, "STATUS": monitor_status_t, "ALARM": alarm_t,
-         "ACTUATOR": actuator_health_t}
-# figure id -> frame colour (RGB), unique on the page
-FIGURES = {"imean_time": (255, 0, 170), "imean_depth": (0, 170, 255), "viscosity": (170, 255, 0),
-           "torque": (255, 170, 0), "alarms": (170, 0, 255), "bus": (0, 255, 170)}
-STATE = {0: "NORMAL", 1: "UNACKED", 2: "ACKED", 3: "RTN_UNACKED", 4: "LATCHED", 5: "SHELVED", 6: "SUPPRESSED",
-         7: "OUT_OF_SERVICE"}
-STATE_COLOR = {1: "#d62728", 2: "#ff7f0e", 3: "#bcbd22", 4: "#9467bd", 5: "#17becf", 6: "#c7c7c7", 7: "#7f7f7f"}
+SEVERITY = {0: "none", 1: "advisory", 2: "warning", 3: "critical"}
 CAUSE = {0: "condition", 1: "ack", 2: "shelve", 3: "unshelve", 4: "shelve expired", 5: "out of service",
          6: "return to service", 7: "suppressed", 8: "unsuppressed", 9: "disabled"}
-SEVERITY = {0: "none", 1: "advisory", 2: "warning", 3: "critical"}
-REASONS = ["JOINT_STALE", "ENCODER_FAULT", "PRESSURE_STALE", "PRESSURE_FAULT", "PARTIAL_SET", "OUT_OF_LIMITS",
-           "NODE_LOST", "NO_DATA", "NUMERIC"]
-BUS = {0: "error active", 1: "error warning", 2: "error passive", 3: "bus off", 4: "unknown"}
+BUS = {0: "error active (normal)", 1: "error warning", 2: "error passive", 3: "bus off", 4: "unknown"}
+NMT = {0: "boot-up", 4: "stopped", 5: "operational", 127: "pre-operational", -1: "never seen"}
+MAX_ROWS = 2000  # rows of the alarm-change and gap tables
+PLATEAU_ROWS = 30
+TANK_DEPTHS = 3  # Table 2 depths a tank run's plateaus hold
 
 
-def read_log(path):
-    """{suffix: [message]} and {suffix: channel name}, in log order."""
-    out, names = {k: [] for k in TYPES}, {}
-    for e in lcm.EventLog(path, "r"):
-        for suffix, t in TYPES.items():
-            if e.channel.endswith(suffix) and not e.channel.endswith("ALARM_" + suffix):
-                try:
-                    out[suffix].append(t.decode(e.data))
-                    names[suffix] = e.channel
-                except ValueError:
-                    pass  # another type on a channel of that name
-                break
-    return out, names
+class Fail(Exception):
+    def __init__(self, code, text):
+        super().__init__(text)
+        self.code = code
 
 
-def png(fig):
-    import matplotlib.pyplot as plt
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode()
+def utc(t_us, date=False):
+    d = datetime.fromtimestamp(t_us / 1e6, tz=timezone.utc)
+    return d.strftime("%Y-%m-%d %H:%M:%S" if date else "%H:%M:%S.%f")[:None if date else -3]
 
 
-def figure(fid, fig, caption):
-    r, g, b = FIGURES[fid]
-    return (f'<figure id="fig-{fid}" style="border:6px solid rgb({r},{g},{b});margin:12px 0;padding:0;'
-            f'display:inline-block"><img alt="{fid}" src="data:image/png;base64,{png(fig)}" style="display:block">'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-
-
-def table(head, rows):
-    h = "".join(f"<th>{html.escape(str(x))}</th>" for x in head)
-    b = "".join("<tr>" + "".join(f"<td>{html.escape(str(x))}</td>" for x in r) + "</tr>" for r in rows)
-    return f"<table><tr>{h}</tr>{b}</table>"
+def span_text(s):
+    """A duration in words: 6.2 s, 2 min 06 s, 2 h 00 min 00 s (to the nearest second)."""
+    if s < 59.95:
+        return f"{max(0.0, s):.1f} s"
+    n = int(round(s))
+    h, m = n // 3600, n % 3600 // 60
+    return f"{h} h {m:02d} min {n % 60:02d} s" if h else f"{m} min {n % 60:02d} s"
 
 
 def fmt(x, n=4):
     return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{n}g}"
 
 
-class Run:
-    """The decoded log and its time axis: seconds since the first sample set."""
-
-    def __init__(self, msgs, names):
-        self.m, self.names = msgs, names
-        sets = [d for d in msgs["DEXTERITY"] if d.sync_counter >= 0] or msgs["DEXTERITY"]
-        self.dex = sorted(sets, key=lambda d: d.utime)
-        stamps = [m.utime for k in msgs for m in msgs[k]]
-        self.t0 = self.dex[0].utime if self.dex else min(stamps)
-        self.t_end = (max(stamps) - self.t0) / 1e6
-
-    def t(self, utime):
-        return (np.asarray(utime, dtype=float) - self.t0) / 1e6
+def table(head, rows, classes=()):
+    """An HTML table; classes: a CSS class (or None) per row."""
+    h = "".join(f"<th>{html.escape(str(x))}</th>" for x in head)
+    cls = list(classes) + [None] * (len(rows) - len(classes))
+    b = "".join((f'<tr class="{c}">' if c else "<tr>") + "".join(f"<td>{html.escape(str(x))}</td>" for x in r)
+                + "</tr>" for r, c in zip(rows, cls))
+    return f"<table><tr>{h}</tr>{b}</table>"
 
 
-def plt_module():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def figure(fid, b64, caption):
+    """A figure of the page: found by its id or data-figure (a browser test), sized from its
+    PNG's header so the layout does not wait for the image."""
+    ihdr = base64.b64decode(b64[:44])
+    w, h = int.from_bytes(ihdr[16:20], "big"), int.from_bytes(ihdr[20:24], "big")
+    return (f'<figure id="fig-{fid}" data-figure="{fid}"><img alt="{fid}" width="{w}" height="{h}" '
+            f'src="data:image/png;base64,{b64}"><figcaption>{html.escape(caption)}</figcaption></figure>')
 
 
-def invalid_spans(run):
-    """[(t_a, t_b)] where DEXTERITY was invalid."""
-    spans, start = [], None
-    for d in run.dex:
-        t = run.t(d.utime)
-        if not d.valid and start is None:
-            start = t
-        elif d.valid and start is not None:
-            spans.append((start, t))
-            start = None
-    if start is not None:
-        spans.append((start, run.t(run.dex[-1].utime)))
-    return spans
+class Page:
+    """The report's parts from a finished scan."""
 
+    def __init__(self, scan, args, paper, damage):
+        import report_figures
+        self.s, self.a, self.paper, self.damage, self.fig = scan, args, paper, damage, report_figures
+        self.with_date = utc(scan.t_first, True)[:10] != utc(scan.t_last, True)[:10]
 
-def part_imean(run, paper):
-    plt = plt_module()
-    d = run.dex
-    t = run.t([x.utime for x in d])
-    im = np.array([x.i_mean_m if x.valid else np.nan for x in d])
-    depth = np.array([x.depth_m for x in d])
-    fig, ax = plt.subplots(2, 1, figsize=(11, 6), sharex=True, gridspec_kw={"height_ratios": [1, 2]})
-    ax[0].plot(t, depth, color="#1f77b4", lw=1)
-    ax[0].invert_yaxis()
-    ax[0].set_ylabel("depth (m)")
-    warn, crit = d[-1].dexterity_low_warning_m, d[-1].dexterity_low_critical_m
-    top = max(0.6, float(np.nanmax(im)) * 1.1 if np.isfinite(im).any() else 0.6)
-    if crit > 0:
-        ax[1].axhspan(0, crit, color="#d62728", alpha=0.15, lw=0, label=f"DEXTERITY_LOW critical (< {crit:g} m)")
-    if warn > 0:
-        ax[1].axhspan(crit if crit > 0 else 0, warn, color="#ff7f0e", alpha=0.15, lw=0,
-                      label=f"DEXTERITY_LOW warning (< {warn:g} m)")
-    for k, (a, b) in enumerate(invalid_spans(run)):
-        ax[1].axvspan(a, b, color="#7f7f7f", alpha=0.35, lw=0, label="invalid" if k == 0 else None)
-    ax[1].plot(t, im, color="k", lw=0.8, label="I_mean (valid sets)")
-    ax[1].set_ylim(0, top)
-    ax[1].set_ylabel("I_mean (m)")
-    ax[1].set_xlabel("time since the first sample set (s)")
-    ax[1].legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    out = figure("imean_time", fig, "I_mean against time; bands: DEXTERITY_LOW's thresholds as dexmond published "
-                 "them; grey: DEXTERITY invalid.")
-    fig, ax = plt.subplots(figsize=(8, 5))
-    ok = np.isfinite(im)
-    step = max(1, int(ok.sum()) // 4000)
-    ax.plot(depth[ok][::step], im[ok][::step], ".", ms=2, color="k", alpha=0.4, label="dexmond (valid sets)")
-    if paper:
-        for oil, mk, lab in ((True, "o", "paper Table 2, oil-compensated"), (False, "s", "paper Table 2, no oil")):
-            pts = [(dep, v) for (dep, o), v in paper.items() if o == oil]
-            if pts:
-                ax.plot(*zip(*pts), mk, ms=9, mfc="none", mew=2, color="#2ca02c", label=lab)
-    ax.set_xlabel("depth (m)")
-    ax.set_ylabel("I_mean (m)")
-    ax.set_ylim(0, top)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return out + figure("imean_depth", fig, "I_mean against depth with the paper's Table 2 points.")
+    def t(self, t_us):
+        return utc(t_us, self.with_date)
 
+    def missing(self, *need):
+        gone = [n for n in need if not self.s.count[n]]
+        return (f'<p class="missing">Not in this log: {", ".join("…" + n for n in gone)}; this part is left out.</p>'
+                if gone else "")
 
-def part_viscosity(run):
-    plt = plt_module()
-    d = run.dex
-    t = run.t([x.utime for x in d])
-    fig, ax = plt.subplots(figsize=(11, 3.6))
-    ax.semilogy(t, [x.viscosity_table_pa_s for x in d], color="#8c564b", lw=1.2, label=f"table μ(p, T) ({d[-1].oil})")
-    ax.semilogy(t, [x.viscosity_pa_s for x in d], color="k", lw=0.8, ls="--", label="used by the model")
-    note = "not in this log: …ACTUATOR, no measured viscosity"
-    a = [x for x in run.m["ACTUATOR"] if x.confident]
-    if run.m["ACTUATOR"]:
-        note = f"{len(a)} confident measured estimates"
-    if a:
-        ax.semilogy(run.t([x.utime for x in a]), [x.viscosity_measured_pa_s for x in a], ".", ms=3,
-                    color="#17becf", label="measured (confident)")
-    ax.set_ylabel("dynamic viscosity (Pa·s)")
-    ax.set_xlabel("time (s)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return figure("viscosity", fig, f"The oil's viscosity: table, used, measured ({note}).")
+    def have(self, *need):
+        return all(self.s.count[n] for n in need)
 
+    def imean(self, table2):
+        f = self.fig
+        out = figure("imean_time", f.imean_time(self.s), "I_mean and depth against time; bands: DEXTERITY_LOW's "
+                     "thresholds as dexmond published them; purple: INVALID; grey: STALE, a gap in the record.")
+        cap = "I_mean against depth" + (" with the paper's Table 2 points." if table2 else ".")
+        return out + figure("imean_depth", f.imean_depth(self.s, self.paper if table2 else None), cap)
 
-def part_torque(run):
-    plt = plt_module()
-    d = run.dex
-    t = run.t([x.utime for x in d])
-    tm = np.array([list(x.tau_mod_nm) for x in d])
-    dry = np.array([list(x.tau_mod_dry_nm) for x in d])
-    fig, ax = plt.subplots(figsize=(11, 3.6))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        frac = np.where(dry > 0, tm / dry, np.nan)
-    for j in range(frac.shape[1]):
-        ax.plot(t, frac[:, j], lw=0.9, label=f"joint {j + 1}")
-    f = d[-1].torque_bound_fraction
-    if f > 0:
-        ax.axhline(f, color="#d62728", ls="--", lw=1, label=f"TORQUE_BOUND_EXHAUSTED ({f:g})")
-    ax.set_ylim(0, 1.05)
-    ax.set_ylabel("τ_mod / τ_mod,dry")
-    ax.set_xlabel("time (s)")
-    ax.legend(fontsize=8, ncol=4)
-    fig.tight_layout()
-    low = [(j + 1, float(np.nanmin(frac[:, j]))) for j in range(frac.shape[1])]
-    return figure("torque", fig, "Torque bounds: each joint's τ_mod against its dry bound. Lowest: "
-                  + ", ".join(f"J{j} {v:.2f}" for j, v in low) + ".")
+    def viscosity(self):
+        s = self.s
+        note = (f"{s.confident} confident measured estimates" if s.count["ACTUATOR"]
+                else "not in this log: …ACTUATOR, no measured viscosity")
+        return figure("viscosity", self.fig.viscosity(s), f"The oil's viscosity: table, used, measured ({note}).")
 
+    def torque(self):
+        low = [self.s.torque.extreme(j) for j in range(self.s.torque.lo.shape[0])]
+        return figure("torque", self.fig.torque(self.s), "Torque bounds: each joint's τ_mod against its dry bound. "
+                      "Lowest: " + ", ".join(f"J{j + 1} {fmt(v, 2)}" for j, v in enumerate(low)) + ".")
 
-def alarm_events(run):
-    """Every change once (repeats share the seq), in time order."""
-    seen, ev = set(), []
-    for a in run.m["ALARM"]:
-        if a.seq not in seen:
-            seen.add(a.seq)
-            ev.append(a)
-    return sorted(ev, key=lambda a: (a.utime, a.seq))
+    def alarms(self):
+        s, ch = self.s, self.s.alarm_changes()
+        out = figure("alarms", self.fig.alarms(s, ch), "Alarm timeline: each alarm's ISA-18.2 state; grey: STALE.")
+        rows = [(c[0], (self.t(c[0]), c[2] + (f" #{c[3]}" if c[3] >= 0 else ""), SEVERITY.get(c[4], c[4]),
+                        self.fig.STATE.get(c[5], c[5]), CAUSE.get(c[6], c[6]),
+                        c[7] or ("—" if c[6] == 0 else "(unauthenticated)"), f"{c[8]:.4g} / {c[9]:.4g} {c[10]}",
+                        c[11]), None) for c in ch]
+        head = ["UTC", "alarm", "severity", "state after", "cause", "operator", "value / threshold", "text"]
+        acts = [r for _, r, _ in rows if r[4] != "condition"][:MAX_ROWS]
+        out += f"<h3>Operators' actions ({len(acts)})</h3>" + (
+            table(head, acts) if acts else "<p>No operator acknowledged, shelved or took an alarm out of service.</p>")
+        stale = [(a, (self.t(a), "STALE", "", "", "no DEXTERITY in the record", "", "", f"for {span_text((b - a) / 1e6)}"),
+                  "stale") for a, b, _ in s.gaps if b - a >= 1e6]
+        merged = sorted(rows + stale, key=lambda x: x[0])[:MAX_ROWS]
+        n = len(ch) + s.changes_dropped
+        out += f"<h3>Every alarm change ({n})</h3>" + table(head, [r for _, r, _ in merged], [c for _, _, c in merged])
+        more = n - len([m for m in merged if m[2] is None])
+        return out + (f"<p>{more} more changes not listed (dexmon alarms history has them all).</p>" if more > 0 else "")
 
+    def bus(self):
+        st = self.s.last_status()
+        if st is None:
+            return '<p class="missing">The last STATUS does not decode; this part is left out.</p>'
+        b64, tot = self.fig.bus(st)
+        out = figure("bus", b64, f"Frames per CAN id by E2E verdict (the last STATUS, {self.t(st.utime)} UTC).")
+        rows = [("source", st.source), ("frames read", st.frames_total), ("unknown id", st.frames_unknown_id),
+                ("malformed log lines", st.malformed_lines), ("kernel drops", st.kernel_drops),
+                ("CAN error frames", st.bus_errors), ("bus state", BUS.get(st.bus_state, st.bus_state)),
+                ("interface reopens", st.interface_reopens), ("timestamp faults", st.timestamp_faults),
+                ("clock steps bridged", st.clock_steps), ("sample sets", st.sample_sets),
+                ("partial sets", st.sample_sets_partial), ("evaluations", st.evaluations),
+                ("latency p50 / p99 / max (us)", f"{st.latency_p50_us:.0f} / {st.latency_p99_us:.0f} / "
+                                                 f"{st.latency_max_us:.0f}"),
+                ("journal writes / failures", f"{st.journal_writes} / {st.journal_write_failures}")]
+        rows += [(f"E2E {k}", v) for k, v in tot.items()]
+        lost, awaited = list(st.node_lost), list(st.node_awaited)  # lcm-gen's Python gives boolean arrays as maps
+        nodes = [(n, NMT.get(st.node_nmt_state[i], f"unknown ({st.node_nmt_state[i]})"),
+                  "lost" if lost[i] else ("never heard" if awaited[i] else "ok")) for i, n in enumerate(st.node_id)]
+        return (out + table(["bus", "value"], rows) + "<h3>Nodes at the end</h3>"
+                + table(["node", "NMT state", "heartbeat"], nodes))
 
-def part_alarms(run):
-    plt = plt_module()
-    ev = alarm_events(run)
-    spans, cur = {}, {}
-    for a in ev:
-        k = (a.name, a.instance)
-        spans.setdefault(k, [])
-        if k in cur:
-            ta, s = cur.pop(k)
-            spans[k].append((ta, float(run.t(a.utime)), s))
-        if a.state != 0:
-            cur[k] = (float(run.t(a.utime)), a.state)
-    for k, (ta, s) in cur.items():
-        spans[k].append((ta, run.t_end, s))
-    keys = sorted(spans)
-    fig, ax = plt.subplots(figsize=(11, 0.8 + 0.3 * max(len(keys), 1)))
-    for y, k in enumerate(keys):
-        for ta, tb, s in spans[k]:
-            ax.barh(y, max(tb - ta, run.t_end * 2e-3), left=ta, color=STATE_COLOR.get(s, "#7f7f7f"), height=0.7)
-    ax.set_yticks(range(len(keys)), [f"{n} #{i}" if i >= 0 else n for n, i in keys], fontsize=7)
-    ax.set_xlim(0, max(run.t_end, 1))
-    ax.set_xlabel("time (s)")
-    from matplotlib.patches import Patch
-    ax.legend(handles=[Patch(color=c, label=STATE[s]) for s, c in STATE_COLOR.items()], fontsize=7, ncol=7,
-              loc="upper center", bbox_to_anchor=(0.5, -0.35 if len(keys) < 4 else -0.12))
-    fig.tight_layout()
-    out = figure("alarms", fig, "Alarm timeline: each alarm's ISA-18.2 state.")
-    rows = [(f"{float(run.t(a.utime)):.2f}", a.name + (f" #{a.instance}" if a.instance >= 0 else ""),
-             SEVERITY.get(a.severity, a.severity), STATE.get(a.state, a.state), CAUSE.get(a.cause, a.cause),
-             a.operator_id or ("—" if a.cause == 0 else "(unauthenticated)"), f"{a.value:.4g} / {a.threshold:.4g} "
-             f"{a.unit}", a.text) for a in ev]
-    acks = [r for r in rows if r[4] != "condition"]
-    out += f"<h3>Operators' actions ({len(acks)})</h3>" + (table(
-        ["t (s)", "alarm", "severity", "state after", "action", "operator", "value / threshold", "text"], acks)
-        if acks else "<p>No operator acknowledged, shelved or took an alarm out of service.</p>")
-    out += f"<h3>Every alarm change ({len(rows)})</h3>" + table(
-        ["t (s)", "alarm", "severity", "state after", "cause", "operator", "value / threshold", "text"], rows)
-    return out
+    def quality(self):
+        import dive_scan
+        s, q = self.s, self.s.q
+        bound = min(dive_scan.GAP_PERIODS * (s.period_us or 0), dive_scan.GAP_MAX_S * 1e6) / 1e3
+        rows = [("DEXTERITY sets", q["sets"]), ("valid", q["valid"]),
+                ("period (median interval)", f"{(s.period_us or 0) / 1e3:.4g} ms"),
+                ("recorded time", f"{q['recorded_s']:.2f} s"), ("invalid time", f"{q['invalid_s']:.2f} s"),
+                ("STALE: gaps in the record", f"{q['gaps']} (no DEXTERITY for over {bound:.4g} ms), "
+                                              f"{q['gap_s']:.2f} s without")]
+        classes = [None] * 5 + ["stale" if q["gaps"] else None]
+        for b, name in enumerate(dive_scan.REASONS):
+            if q["reason_n"][b]:
+                rows.append((f"invalid: {name}", f"{q['reason_n'][b]} sets, {q['reason_s'][b]:.2f} s"))
+        out = table(["data quality", "value"], rows, classes)
+        if s.gaps:
+            g = [(self.t(a), self.t(b), span_text((b - a) / 1e6), n or "") for a, b, n in s.gaps[:MAX_ROWS]]
+            out += (f"<h3>Gaps in the record: STALE ({q['gaps']})</h3>"
+                    + table(["from (UTC)", "to (UTC)", "no DEXTERITY for", "isolated sets inside"], g,
+                            ["stale"] * len(g)))
+            if q["gaps"] > len(g):
+                out += f"<p>{q['gaps'] - len(g)} more gaps not listed.</p>"
+        return out
 
-
-def part_bus(run):
-    plt = plt_module()
-    st = run.m["STATUS"][-1]
-    ids = [f"0x{c:03X}" for c in st.can_id]
-    cols = [("ok", st.frames_ok, "#2ca02c"), ("ok, some lost", st.frames_ok_some_lost, "#bcbd22"),
-            ("lost", st.frames_lost, "#ff7f0e"), ("repeated", st.frames_repeated, "#9467bd"),
-            ("wrong CRC", st.frames_wrong_crc, "#d62728"), ("invalid", st.frames_invalid, "#7f7f7f")]
-    fig, ax = plt.subplots(figsize=(11, 3.6))
-    x = np.arange(len(ids))
-    bottom = np.zeros(len(ids))
-    for lab, v, c in cols:
-        v = np.array(v, dtype=float)
-        ax.bar(x, v, bottom=bottom, color=c, label=lab)
-        bottom += v
-    ax.set_xticks(x, ids, rotation=90, fontsize=7)
-    ax.set_ylabel("frames")
-    ax.set_yscale("symlog")
-    ax.legend(fontsize=8, ncol=6)
-    fig.tight_layout()
-    out = figure("bus", fig, "Frames per CAN id by E2E verdict (the last STATUS).")
-    tot = {lab: int(sum(v)) for lab, v, _ in cols}
-    rows = [("source", st.source), ("frames read", st.frames_total), ("unknown id", st.frames_unknown_id),
-            ("malformed log lines", st.malformed_lines), ("kernel drops", st.kernel_drops),
-            ("CAN error frames", st.bus_errors), ("bus state", BUS.get(st.bus_state, st.bus_state)),
-            ("interface reopens", st.interface_reopens), ("timestamp faults", st.timestamp_faults),
-            ("clock steps bridged", st.clock_steps), ("sample sets", st.sample_sets),
-            ("partial sets", st.sample_sets_partial), ("evaluations", st.evaluations),
-            ("latency p50 / p99 / max (us)", f"{st.latency_p50_us:.0f} / {st.latency_p99_us:.0f} / "
-                                             f"{st.latency_max_us:.0f}"),
-            ("journal writes / failures", f"{st.journal_writes} / {st.journal_write_failures}")]
-    rows += [(f"E2E {k}", v) for k, v in tot.items()]
-    lost, awaited = list(st.node_lost), list(st.node_awaited)  # LCM's Python decodes boolean arrays as maps
-    nodes = [(n, st.node_nmt_state[i], "lost" if lost[i] else ("never heard" if awaited[i] else "ok"))
-             for i, n in enumerate(st.node_id)]
-    return (out + table(["bus", "value"], rows) + "<h3>Nodes at the end</h3>"
-            + table(["node", "NMT state", "heartbeat"], nodes))
-
-
-def part_quality(run):
-    d = run.dex
-    dt = np.diff([x.utime for x in d]) / 1e6 if len(d) > 1 else np.array([])
-    dt = np.append(dt, np.median(dt) if len(dt) else 0)
-    invalid = sum(dt[i] for i, x in enumerate(d) if not x.valid)
-    rows = [("DEXTERITY sets", len(d)), ("valid", sum(x.valid for x in d)),
-            ("invalid time (s)", f"{invalid:.2f} of {sum(dt):.2f}")]
-    for b, name in enumerate(REASONS):
-        n = [i for i, x in enumerate(d) if x.invalid_reasons & (1 << b)]
-        if n:
-            rows.append((f"invalid: {name}", f"{len(n)} sets, {sum(dt[i] for i in n):.2f} s"))
-    return table(["data quality", "value"], rows)
-
-
-def plateaus(run, paper, args):
-    """Runs of resting valid sets at one pressure (>= 5 s): the median I_mean against Table 2
-    and `dexmon eval` of the median set's state."""
-    js = {m.utime: m for m in run.m["JOINT_STATE"]}
-    rest = [d for d in run.dex if d.valid and d.utime in js and max(abs(x) for x in js[d.utime].qd_rad_s) < 0.01]
-    groups, cur = [], []
-    for d in rest:
-        if cur and (abs(d.pressure_mpa - cur[0].pressure_mpa) > 0.2 + 0.002 * cur[0].pressure_mpa
-                    or d.utime - cur[-1].utime > 2e6):
-            groups.append(cur)
-            cur = []
-        cur.append(d)
-    groups.append(cur)
-    merged = []
-    for g in (g for g in groups if g and g[-1].utime - g[0].utime >= 5e6):
-        if merged and abs(g[0].pressure_mpa - merged[-1][0].pressure_mpa) < 0.2 + 0.002 * g[0].pressure_mpa:
-            merged[-1] += g
-        else:
-            merged.append(g)
-    rows = []
-    for g in merged[:30]:
-        vals = sorted(x.i_mean_m for x in g)
-        med = vals[len(vals) // 2]
-        d = next(x for x in g if x.i_mean_m == med)
-        j = js[d.utime]
+    def eval_same(self, row, oil):
+        """I_mean of `dexmon eval` at a plateau row's state (utime, I_mean, p, depth, q, qd, qdd)."""
+        nj = (len(row) - 4) // 3
+        q, qd, qdd = row[4:4 + nj], row[4 + nj:4 + 2 * nj], row[4 + 2 * nj:]
         c6 = lambda v: ",".join("%.17g" % x for x in v)  # noqa: E731
-        r = subprocess.run([args.dexmon, "eval", "--config", args.config, "--q", c6(math.degrees(x) for x in j.q_rad),
-                            "--qd", c6(j.qd_rad_s), "--qdd", c6(j.qdd_rad_s2), "--pressure-mpa",
-                            "%.17g" % d.pressure_mpa, "--oil", d.oil, "--json"], capture_output=True, text=True)
-        same = json.loads(r.stdout)["i_mean_m"] if r.returncode == 0 else None
-        near = [(abs(dep - d.depth_m), v) for (dep, oil), v in paper.items() if oil]
-        pap = min(near)[1] if near and min(near)[0] <= max(50, 0.05 * d.depth_m) else None
-        rows.append((f"{d.depth_m:.0f} m", f"{d.pressure_mpa:.3g} MPa", d.oil, fmt(pap, 2), f"{med:.4f} m",
-                     len(g), fmt(same), "—" if same is None else f"{med - same:.1e}",
-                     "—" if pap is None else f"{med - pap:+.3f}"))
-    if not rows:
-        return "<p>No plateau: no pressure held for 5 s with the arm at rest and the output valid.</p>"
-    return table(["depth", "pressure", "oil", "paper Table 2 (m)", "dexmond (median)", "N resting sets",
-                  "dexmon eval, same state (m)", "dexmond − eval", "dexmond − paper (m)"], rows)
+        r = subprocess.run([self.a.dexmon, "eval", "--config", self.a.config, "--q", c6(math.degrees(x) for x in q),
+                            "--qd", c6(qd), "--qdd", c6(qdd), "--pressure-mpa", "%.17g" % row[2], "--oil", oil,
+                            "--json"], capture_output=True, text=True)
+        return json.loads(r.stdout)["i_mean_m"] if r.returncode == 0 else None
+
+    def plateaus(self, plats, table2, tank):
+        period_s = (self.s.period_us or 0) / 1e6
+        shown = sorted(sorted(plats, key=lambda p: -p.duration_s())[:PLATEAU_ROWS], key=lambda p: p.t_a)
+        rows = []
+        for p in shown:
+            rest_s, row = p.rest_n * period_s, p.median_rest()
+            med = same = None
+            if row is not None and rest_s >= 1.0:
+                med, same = float(row[1]), self.eval_same(row, p.oil)
+            cells = [self.t(p.t_a), span_text(p.duration_s()), f"{p.depth_m():.0f} m", f"{p.pressure_mpa():.3g} MPa",
+                     p.oil, span_text(rest_s), "—" if med is None else f"{med:.4f} m", fmt(same),
+                     "—" if None in (med, same) else f"{med - same:.1e}"]
+            if table2:
+                pap = paper_value(self.paper, p.depth_m(), p.oil)
+                cells += [fmt(pap, 2), "—" if None in (med, pap) else f"{med - pap:+.3f}"]
+            rows.append(cells)
+        if not rows:
+            return "<p>No plateau: the pressure was not held for 5 s.</p>" + self.table2_note(table2, tank)
+        head = ["from (UTC)", "held", "depth", "pressure", "oil", "at rest", "dexmond, median at rest",
+                "dexmon eval, same state (m)", "dexmond − eval"]
+        head += ["paper Table 2 (m)", "dexmond − paper (m)"] if table2 else []
+        more = f"<p>The {PLATEAU_ROWS} longest of {len(plats)} plateaus.</p>" if len(plats) > len(shown) else ""
+        return table(head, rows) + more + self.table2_note(table2, tank)
+
+    def table2_note(self, table2, tank):
+        if not self.paper:
+            return f'<p class="missing">The paper\'s Table 2 is not at {html.escape(self.a.paper)}.</p>'
+        if table2 and not tank:
+            return "<p>The paper's Table 2 is compared on request (--paper-table): this record is no tank run.</p>"
+        if not table2:
+            return (f"<p>The paper's Table 2 is not compared: this record is no tank run (its pressure plateaus "
+                    f"hold fewer than {TANK_DEPTHS} of Table 2's depths); --paper-table compares it anyway.</p>")
+        return ""
+
+    def head(self):
+        s, a = self.s, self.a
+        counts = ", ".join(f"{n} {s.names.get(k, k)}" for k, n in s.count.items() if n)
+        bad = ", ".join(f"{n} {k}" for k, n in s.undecoded.items() if n)
+        end = utc(s.t_last, True) if self.with_date else utc(s.t_last, True)[11:]
+        out = (f"<h1>dexmon report: {html.escape(os.path.basename(a.log))}</h1>"
+               f'<p id="when">Recorded {utc(s.t_first, True)} to {end} UTC ({span_text((s.t_last - s.t_first) / 1e6)})'
+               f"</p><p>{html.escape(counts)}.</p>")
+        if bad:
+            out += f'<p class="warning">Not decodable (another type on the channel, or damaged): {html.escape(bad)}.</p>'
+        if self.damage:
+            d = self.damage
+            out += (f'<p class="warning" id="damage">The log stops early: event #{d.event} at byte {d.offset} is '
+                    f"{html.escape(d.what)}; this report covers the {d.event - 1} events before it.</p>")
+        return out
+
+    def html(self, plats, table2, tank):
+        parts = []
+        sec = lambda title, body: parts.append(f"<h2>{html.escape(title)}</h2>{body}")  # noqa: E731
+        dex, miss = self.have("DEXTERITY"), self.missing
+        sec("Dynamic dexterity", self.imean(table2) if dex else miss("DEXTERITY"))
+        sec("Viscosity of the oil", self.viscosity() if dex else miss("DEXTERITY"))
+        sec("Torque bounds", self.torque() if dex else miss("DEXTERITY"))
+        sec("Alarms", self.alarms() if self.have("ALARM") else miss("ALARM"))
+        sec("Bus health", self.bus() if self.have("STATUS") else miss("STATUS"))
+        sec("Data quality", self.quality() if dex else miss("DEXTERITY"))
+        sec("I_mean per pressure plateau", self.plateaus(plats, table2, tank) if self.have("DEXTERITY", "JOINT_STATE")
+            else miss("DEXTERITY", "JOINT_STATE"))
+        style = ("body{font-family:sans-serif;margin:20px;max-width:1100px}table{border-collapse:collapse;margin:8px 0}"
+                 "td,th{border:1px solid #bbb;padding:2px 6px;font-size:12px}.missing,.warning{color:#a00}"
+                 "tr.stale td{background:#9a9a9a;color:#fff;font-weight:bold}figure{margin:12px 0}"
+                 "figure img{display:block}")
+        return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>dexmon report</title><style>{style}"
+                f"</style></head><body>{self.head()}{''.join(parts)}</body></html>")
 
 
 def read_paper(path):
+    """{(depth_m, oil-compensated): I_mean} of Table 2, or {} with a warning."""
     rows = {}
+    if not path:
+        print("dexmon report: warning: the paper's Table 2 (table2_dexterity_vs_depth.csv) is not installed",
+              file=sys.stderr)
+        return {}
     try:
         with open(path) as f:
             for r in csv.DictReader(f):
                 rows[(int(r["depth_m"]), r["compensating_oil"] == "yes")] = float(r["dynamic_dexterity_measure_m"])
-    except OSError as e:
-        print(f"dive_report: {path}: {e.strerror}: no Table 2 points", file=sys.stderr)
+    except (OSError, KeyError, ValueError) as e:
+        print(f"dexmon report: warning: {path}: {getattr(e, 'strerror', None) or e}: no Table 2", file=sys.stderr)
+        return {}
     return rows
 
 
-def missing(run, *need):
-    gone = [n for n in need if not run.m[n]]
-    return (f'<p class="missing">Not in this log: {", ".join("…" + n for n in gone)}; this part is left out.</p>'
-            if gone else "")
+def paper_value(paper, depth_m, oil):
+    """Table 2's I_mean at the depth (within 50 m or 5 %) for the oil, or None."""
+    near = [(abs(dep - depth_m), v) for (dep, comp), v in paper.items() if comp == (oil != "none")]
+    return min(near)[1] if near and min(near)[0] <= max(50, 0.05 * abs(depth_m)) else None
 
 
-def page(run, paper, args):
-    parts = []
-    have = lambda *n: all(run.m[k] for k in n)  # noqa: E731
-    sec = lambda title, body: parts.append(f"<h2>{html.escape(title)}</h2>{body}")  # noqa: E731
-    sec("Dynamic dexterity", part_imean(run, paper) if have("DEXTERITY") else missing(run, "DEXTERITY"))
-    sec("Viscosity of the oil", part_viscosity(run) if have("DEXTERITY") else missing(run, "DEXTERITY"))
-    sec("Torque bounds", part_torque(run) if have("DEXTERITY") else missing(run, "DEXTERITY"))
-    sec("Alarms", part_alarms(run) if have("ALARM") else missing(run, "ALARM"))
-    sec("Bus health", part_bus(run) if have("STATUS") else missing(run, "STATUS"))
-    sec("Data quality", part_quality(run) if have("DEXTERITY") else missing(run, "DEXTERITY"))
-    sec("I_mean per pressure plateau", plateaus(run, paper, args) if have("DEXTERITY", "JOINT_STATE")
-        else missing(run, "DEXTERITY", "JOINT_STATE"))
-    counts = ", ".join(f"{len(v)} {run.names.get(k, k)}" for k, v in run.m.items() if v)
-    head = (f"<h1>dexmon report: {html.escape(os.path.basename(args.log))}</h1><p>{html.escape(counts)}; "
-            f"{run.t_end:.1f} s recorded.</p>")
-    style = ("body{font-family:sans-serif;margin:20px;max-width:1100px}table{border-collapse:collapse;margin:8px 0}"
-             "td,th{border:1px solid #bbb;padding:2px 6px;font-size:12px}.missing{color:#a00}")
-    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>dexmon report</title><style>{style}"
-            f"</style></head><body>{head}{''.join(parts)}</body></html>")
+def is_tank(plats, paper):
+    """A tank run: its plateaus hold at least TANK_DEPTHS of Table 2's depths."""
+    held = set()
+    for p in plats:
+        for (dep, comp), _ in paper.items():
+            if comp == (p.oil != "none") and abs(dep - p.depth_m()) <= max(50, 0.05 * dep):
+                held.add(dep)
+    return len(held) >= TANK_DEPTHS
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("log")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--config", required=True)
-    ap.add_argument("--paper", required=True)
-    ap.add_argument("--dexmon", required=True)
-    args = ap.parse_args()
-    msgs, names = read_log(args.log)
-    if not any(msgs.values()):
-        sys.exit(f"dive_report: {args.log}: no dexmon message on any channel")
-    run = Run(msgs, names)
-    os.makedirs(args.out, exist_ok=True)
+class Progress:
+    """A line on stderr, rewritten twice a second, when stderr is a terminal."""
+
+    def __init__(self, path, size):
+        self.on, self.path, self.size = sys.stderr.isatty(), path, max(size, 1)
+        self.t0 = self.next = time.monotonic()
+        self.shown = False
+
+    def show(self, done, what=None):
+        now = time.monotonic()
+        if not self.on or (now < self.next and what is None):
+            return
+        self.next = now + 0.5
+        text = what or (f"{self.path}: {done / 1e6:.0f} of {self.size / 1e6:.0f} MB read "
+                        f"({100 * done / self.size:.0f} %), {now - self.t0:.0f} s")
+        sys.stderr.write(f"\r\033[Kdexmon report: {text}")
+        sys.stderr.flush()
+        self.shown = True
+
+    def clear(self):
+        if self.shown:
+            sys.stderr.write("\r\033[K")
+            sys.stderr.flush()
+
+
+def modules(args):
+    """numpy, matplotlib and lcm-gen's types (the dexmon package in args.types)."""
+    try:
+        import matplotlib  # noqa: F401
+        import numpy  # noqa: F401
+    except ImportError as e:
+        raise Fail(1, f"{sys.executable} has no {e.name} (Debian: apt install python3-numpy python3-matplotlib)")
+    sys.path.insert(0, args.types)
+    try:
+        import dexmon
+        return dexmon if hasattr(dexmon, "dexterity_t") else None
+    except ImportError:
+        return None
+
+
+def read(args, types, prog):
+    """The scan of the log up to its end or its first damage, and the damage."""
+    import dive_scan
+    import report_figures
+    try:
+        log = lcm_log.EventLog(args.log)
+    except OSError as e:
+        raise Fail(2, f"{args.log}: {e.strerror}")
+    if log.size == 0:
+        raise Fail(2, f"{args.log}: no events (an empty file)")
+    scan = dive_scan.Scan(types, report_figures.NCOLS)
+    prog.size = max(log.size, 1)
+    try:
+        for batch in log.batches(scan.select):
+            scan.add(batch)
+            prog.show(log.done)
+    except OSError as e:
+        raise Fail(2, f"{args.log}: read error after byte {log.done}: {e.strerror}")
+    finally:
+        log.close()
+    d = log.damage
+    if d and log.events == 0 and lcm_log.what_is(args.log) != "an LCM event log":
+        raise Fail(2, f"{args.log}: {lcm_log.what_is(args.log)}")
+    if d and args.strict:
+        raise Fail(2, d.text(args.log) + "; --strict: no report")
+    if not any(scan.count.values()):
+        raise Fail(2, (d.text(args.log) + "; no dexmon message before it") if d else
+                   f"{args.log}: no dexmon message on any channel ({log.events} events)")
+    if d:
+        prog.clear()
+        print(f"dexmon report: warning: {d.text(args.log)}; the report covers the {d.event - 1} events before it",
+              file=sys.stderr)
+    return scan, d
+
+
+def run(args):
+    types = modules(args)
+    if types is None:
+        raise Fail(1, f"no LCM types for Python (lcm-gen's dexmon package) in {args.types}")
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        raise Fail(1, f"cannot create {args.out}: {e.strerror}")
+    prog = Progress(args.log, 1)
+    try:
+        scan, damage = read(args, types, prog)
+        prog.show(0, "drawing the figures")
+        paper = read_paper(args.paper)
+        plats = scan.plateaus.finish()
+        tank = is_tank(plats, paper)
+        text = Page(scan, args, paper, damage).html(plats, bool(paper) and (tank or args.paper_table), tank)
+    finally:
+        prog.clear()
     path = os.path.join(args.out, "report.html")
-    text = page(run, read_paper(args.paper), args)
-    with open(path, "w") as f:
-        f.write(text)
+    try:
+        with open(path, "w") as f:
+            f.write(text)
+    except OSError as e:
+        raise Fail(1, f"cannot write {path}: {e.strerror}")
     print(path)
     return 0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="dive_report.py", description="dexmon report's page (see dexmon report --help)")
+    ap.add_argument("log")
+    for k in ("--out", "--types", "--config", "--paper", "--dexmon"):
+        ap.add_argument(k, required=True)
+    ap.add_argument("--paper-table", action="store_true", help="compare with Table 2 also when no tank run")
+    ap.add_argument("--strict", action="store_true", help="exit 2 on a damaged log instead of a warning")
+    args = ap.parse_args(argv)
+    try:
+        return run(args)
+    except Fail as e:
+        print(f"dexmon report: {e}", file=sys.stderr)
+        return e.code
+    except KeyboardInterrupt:
+        print("dexmon report: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # one line, never a traceback: where it failed and what
+        f = traceback.extract_tb(e.__traceback__)[-1]
+        print(f"dexmon report: internal error at {os.path.basename(f.filename)}:{f.lineno}: {type(e).__name__}: {e}",
+              file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -62,11 +62,15 @@ TEST_LDLIBS_test_recorder      := -llcm
 
 # make install [PREFIX=/usr/local] [DESTDIR=]: dexmond, dexmon, the config (journal.path the
 # unit's StateDirectory, keys_file the key directory), the systemd unit, the plotter of
-# `dexmon alarms report`, and the key directory: $(PREFIX)/etc/dexmon/keys, mode 0700, with an
-# empty operators.keys (0600, add operators with dexmon keygen), both owned by the system user
-# dexmond (created if missing; with DESTDIR, a staging install, owner and user are left to the
-# package).
+# `dexmon alarms report`, `dexmon report`'s script, types and table, and the key directory:
+# $(PREFIX)/etc/dexmon/keys, mode 0700, with an empty operators.keys (0600, add operators with
+# dexmon keygen), both owned by the system user dexmond (created if missing; with DESTDIR, a
+# staging install, owner and user are left to the package).
 DEXMON_CLI    ?= $(OUT)/bin/dexmon
+# dexmon report's script and its modules; it finds them, lcm-gen's Python types (python/) and
+# the paper's table in $(PREFIX)/share/dexmon (host/app/python_tool.hpp, find_share).
+REPORT_PY     := tools/dive_report.py tools/dive_scan.py tools/envelope.py tools/lcm_log.py tools/plateaus.py \
+                 tools/report_figures.py
 SYSTEMD_UNITDIR ?= $(PREFIX)/lib/systemd/system
 DEXMOND_USER  := dexmond
 KEY_DIR       := $(PREFIX)/etc/dexmon/keys
@@ -76,7 +80,10 @@ install: $(DEXMOND) $(DEXMON_CLI)
 	  $(DESTDIR)$(PREFIX)/share/dexmon
 	install -m 0755 $(DEXMOND) $(DEXMON_CLI) $(DESTDIR)$(PREFIX)/bin/
 	install -m 0644 host/config/deepsea_arm.urdf $(DESTDIR)$(PREFIX)/etc/dexmon/
-	install -m 0644 tools/plot_alarms.py tools/dive_report.py $(DESTDIR)$(PREFIX)/share/dexmon/
+	install -m 0644 tools/plot_alarms.py $(REPORT_PY) host/config/table2_dexterity_vs_depth.csv \
+	  $(DESTDIR)$(PREFIX)/share/dexmon/
+	install -d $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon
+	install -m 0644 $(LCM_GEN)/python/dexmon/*.py $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon/
 	sed -e 's|^  path: ""|  path: /var/lib/$(DEXMOND_USER)/journal.sqlite|' \
 	    -e 's|^  keys_file: ""|  keys_file: $(KEY_DIR)/operators.keys|' host/config/deepsea_arm.yaml \
 	    > $(DESTDIR)$(PREFIX)/etc/dexmon/deepsea_arm.yaml

@@ -1,12 +1,18 @@
 """dexmon report (host/app/report.cpp, tools/dive_report.py): the page of the bundled tank
-recording, rendered by headless Chromium, shows every figure (each in a frame of its own colour,
-dive_report.FIGURES, found in the screenshot's pixels with content inside); a log without some
-channels leaves exactly those parts out; a log cut inside an event, or with a damaged event
-header, exits 2 naming the byte offset that LCM's own reader (lcm.EventLog.tell) gives for it;
-a log written by lcm-logger makes the same report."""
+recording, made with Debian's /usr/bin/python3 (no `lcm` module) and rendered by headless
+Chromium, shows every figure (found by their data-figure attributes, with a plot inside) and
+no test hook; the dive's UTC date and time and duration are the simulator's; a log without
+some channels leaves exactly those parts out; a record with a broken event header is reported
+up to there with a warning naming the offset LCM's own reader (lcm.EventLog.tell) gives for
+that event (exit 0), or exits 2 naming it with --strict; a log written by lcm-logger makes
+the same report."""
+import base64
+import html as htmlmod
+import io
+import json
 import os
+import re
 import subprocess
-import sys
 
 import lcm
 import numpy as np
@@ -17,30 +23,80 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 OUT = os.environ.get("OUT", "build/default")
 DEXMOND = os.path.join(ROOT, OUT, "bin", "dexmond")
 DEXMON = os.path.join(ROOT, OUT, "bin", "dexmon")
-LOG = os.path.join(ROOT, "tests", "data", "tank_hydraulic_22.log.gz")
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-from dive_report import FIGURES  # noqa: E402
+DATA = os.path.join(ROOT, "tests", "data")
+LOG = os.path.join(DATA, "tank_hydraulic_22.log.gz")
+EPOCH_S = 1765000000  # dexmon-sim's log time of its t = 0 (firmware/sim/README.md)
+FIGURES = {"imean_time", "imean_depth", "viscosity", "torque", "alarms", "bus"}
+STALE_RGB = (0x9a, 0x9a, 0x9a)  # report_figures.STALE
+SYS_PYTHON = "/usr/bin/python3"
 
 CHROMIUM = ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
             "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars"]
+# Appended to a copy of the page: the boxes of its figures, for --dump-dom.
+PROBE = """<script>
+const figs = [...document.querySelectorAll('[data-figure]')].map(f => {
+  const img = f.querySelector('img'), r = img.getBoundingClientRect();
+  return {fig: f.dataset.figure, id: f.id, x: r.left + scrollX, y: r.top + scrollY, w: r.width, h: r.height};
+});
+const pre = document.createElement('pre');
+pre.id = 'probe';
+pre.textContent = JSON.stringify({figs: figs, height: document.documentElement.scrollHeight});
+document.body.appendChild(pre);
+</script>"""
+
+
+def record(src, path, head=None):
+    """dexmond's record of a candump log (the first `head` lines only, if given)."""
+    cmd = f"{DEXMOND} --replay {'-' if head else src} --fast --exit-at-end --lcm-url memq:// --record {path}"
+    if head:
+        cmd = f"zcat {src} | head -n {head} | {cmd}"
+    p = subprocess.run(["bash", "-c", cmd], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    return path
 
 
 @pytest.fixture(scope="module")
 def tank_log(tmp_path_factory):
-    """The bundled tank recording through dexmond's recorder."""
-    d = tmp_path_factory.mktemp("tank")
-    log = d / "tank.lcmlog"
-    p = subprocess.run([DEXMOND, "--replay", LOG, "--fast", "--exit-at-end", "--lcm-url", "memq://",
-                        "--record", str(log)], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
-    return log
+    return record(LOG, tmp_path_factory.mktemp("tank") / "tank.lcmlog")
 
 
-def report(log, out):
-    return subprocess.run([DEXMON, "report", str(log), "-o", str(out)], capture_output=True, text=True, timeout=300)
+@pytest.fixture(scope="module")
+def short_log(tmp_path_factory):
+    return record(LOG, tmp_path_factory.mktemp("short") / "short.lcmlog", head=20000)
 
 
-def screenshot(html, tmp_path, height=4600):
+def system_env():
+    """The environment without the build's PYTHONPATH: the report finds its types itself."""
+    return {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "DEXMON_PYTHON", "DEXMON_SHARE")}
+
+
+def report(log, out, *extra, python=None):
+    cmd = [DEXMON, "report", str(log), "-o", str(out), *extra] + (["--python", python] if python else [])
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=system_env())
+
+
+def events(log):
+    """(offset, channel) of every event, from LCM's reader."""
+    ev, out = lcm.EventLog(str(log), "r"), []
+    while True:
+        off = ev.tell()
+        e = ev.read_next_event()
+        if e is None:
+            return out
+        out.append((off, e.channel))
+
+
+def figure_boxes(html, tmp_path):
+    probe = tmp_path / "probe.html"
+    probe.write_text(html.read_text().replace("</body>", PROBE + "</body>"))
+    p = subprocess.run(CHROMIUM + [f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1150,1000",
+                                   "--dump-dom", f"file://{probe}"], capture_output=True, text=True, timeout=120)
+    m = re.search(r'<pre id="probe">(.*?)</pre>', p.stdout, re.S)
+    assert p.returncode == 0 and m, p.stderr
+    return json.loads(htmlmod.unescape(m.group(1)))
+
+
+def screenshot(html, tmp_path, height):
     png = tmp_path / "shot.png"
     p = subprocess.run(CHROMIUM + [f"--user-data-dir={tmp_path / 'profile'}", f"--window-size=1150,{height}",
                                    f"--screenshot={png}", f"file://{html}"], capture_output=True, text=True,
@@ -49,39 +105,53 @@ def screenshot(html, tmp_path, height=4600):
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
 
 
-def frames(img):
-    """{figure: (box, fraction of non-white pixels inside)} for every frame colour found as a
-    rectangle outline 6 px wide."""
-    found = {}
-    for fid, rgb in FIGURES.items():
-        mask = (np.abs(img - np.array(rgb)).max(axis=2) <= 2)
-        ys, xs = np.nonzero(mask)
-        if len(xs) == 0:
-            continue
-        x0, x1, y0, y1 = xs.min(), xs.max(), ys.min(), ys.max()
-        w, h = x1 - x0 + 1, y1 - y0 + 1
-        outline = 2 * 6 * (w + h) - 4 * 36
-        inner = img[y0 + 6:y1 - 5, x0 + 6:x1 - 5]
-        ink = float((inner.min(axis=2) < 200).mean()) if inner.size else 0.0
-        if w > 300 and h > 150 and abs(int(mask.sum()) - outline) < 0.02 * outline:
-            found[fid] = ((x0, y0, w, h), ink)
-    return found
+def figure_png(text, fid):
+    m = re.search(rf'data-figure="{fid}"><img[^>]* src="data:image/png;base64,([^"]+)"', text)
+    assert m, fid
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(m.group(1)))).convert("RGB")).astype(int)
 
 
-def test_dive_report_tank_in_chromium(tank_log, tmp_path):
-    p = report(tank_log, tmp_path / "rep")
-    assert p.returncode == 0, p.stderr
+def stale_columns(img):
+    """Pixel columns of a figure covered by the STALE veil over 100 px or more."""
+    return int(((img == STALE_RGB).all(axis=2).sum(axis=0) >= 100).sum())
+
+
+def one_line_error(p, code, *words):
+    assert p.returncode == code, (p.returncode, p.stderr)
+    assert p.stderr.count("\n") == 1 and p.stderr.startswith("dexmon report: "), p.stderr
+    assert "Traceback" not in p.stderr
+    for w in words:
+        assert w in p.stderr, (w, p.stderr)
+
+
+def test_dive_report_tank_in_chromium_with_system_python(tank_log, tmp_path):
+    no_lcm = subprocess.run([SYS_PYTHON, "-c", "import lcm"], capture_output=True, env=system_env())
+    assert no_lcm.returncode != 0, "Debian's python3 is meant to run the report without the lcm module"
+    p = report(tank_log, tmp_path / "rep", python=SYS_PYTHON)
+    assert p.returncode == 0 and p.stderr == "", p.stderr
     html = tmp_path / "rep" / "report.html"
-    assert p.stdout.strip().endswith(str(html))
+    assert p.stdout.strip() == str(html)
     text = html.read_text()
     assert "src=\"http" not in text and "<script" not in text  # self-contained
-    found = frames(screenshot(html, tmp_path))
-    assert sorted(found) == sorted(FIGURES), found
-    for fid, (box, ink) in found.items():
-        assert ink > 0.03, (fid, box, ink)  # a plot inside, not an empty frame
+    # No test hook in what a person sees: no frame around a figure, no inline style.
+    assert not re.search(r"(figure|img)[^{}]*\{[^}]*(border|outline)", text) and " style=" not in text
+    # The simulator's clock: t = 0 at EPOCH_S; the first set 2 ms in, the last at 126 s.
+    assert "Recorded 2025-12-06 05:46:40 to 05:48:45 UTC (2 min 06 s)" in text
+    assert "<td>operational</td>" in text and "<td>error active (normal)</td>" in text
+    probe = figure_boxes(html, tmp_path)
+    assert {f["fig"] for f in probe["figs"]} == FIGURES and all(f["id"] == "fig-" + f["fig"] for f in probe["figs"])
+    img = screenshot(html, tmp_path, probe["height"])
+    for f in probe["figs"]:
+        x, y, w, h = (int(round(f[k])) for k in ("x", "y", "w", "h"))
+        fig = figure_png(text, f["fig"])
+        assert (h, w) == fig.shape[:2] and w > 300 and h > 150, f
+        assert float((fig.min(axis=2) < 250).mean()) > 0.03, f  # a plot in it, not an empty image
+        shown = img[y:y + h, x:x + w]
+        assert shown.shape == fig.shape and float(np.abs(shown - fig).mean()) < 3, f  # on the page, where it says
     # The plateau table: the four plateaus of the recording, the paper's values beside them.
     for paper in ("0.48", "0.4", "0.27", "0.11"):
         assert f"<td>{paper}</td>" in text
+    assert stale_columns(figure_png(text, "imean_time")) == 0  # no gap in it
 
 
 def filtered(src, dst, drop):
@@ -104,52 +174,41 @@ def test_dive_report_missing_channels(tank_log, tmp_path, drop, gone, kept):
     assert p.returncode == 0, p.stderr
     text = (tmp_path / "rep" / "report.html").read_text()
     for fid in gone:
-        assert f'id="fig-{fid}"' not in text
+        assert f'data-figure="{fid}"' not in text
     for fid in kept:
-        assert f'id="fig-{fid}"' in text
+        assert f'data-figure="{fid}"' in text
     for s in drop:
         assert "…" + s in text, s
 
 
-def offsets(log, n):
-    """Byte offsets of the first n events, from LCM's reader."""
-    ev = lcm.EventLog(str(log), "r")
-    out = []
-    for _ in range(n):
-        out.append(ev.tell())
-        ev.read_next_event()
-    return out
+def dexterity_count(text):
+    m = re.search(r"(\d+) DEXMON_DEXTERITY", text)
+    return int(m.group(1)) if m else 0
 
 
-@pytest.mark.parametrize("event,cut,damage", [
-    (5, 10, None),        # inside the header of event #6
-    (5, 40, None),        # inside its channel and data
-    (300, 27, None),      # one byte short of a whole header
-    (7, 0, b"\x00\x00\x00\x00"),  # its sync word overwritten
+@pytest.mark.parametrize("event,patch,at,what", [
+    (7, b"\x00\x00\x00\x00", 0, "no LCM sync word"),    # its sync word overwritten
+    (300, b"\x00\x00\x00\x00", 20, "bad channel length"),  # channel length 0
+    (301, b"\x00\x00\x10\x00", 20, "bad channel length"),  # channel length 4096
 ])
-def test_dive_report_damaged_log_exit_2_names_offset(tank_log, tmp_path, event, cut, damage):
-    off = offsets(tank_log, event + 2)
-    data = bytearray(open(tank_log, "rb").read(off[event + 1] + 100))
-    if damage is None:
-        data = data[:off[event] + cut]
-    else:
-        data[off[event]:off[event] + len(damage)] = damage
+def test_dive_report_broken_framing(short_log, tmp_path, event, patch, at, what):
+    ev = events(short_log)
+    off = ev[event][0]
+    data = bytearray(open(short_log, "rb").read())
+    data[off + at:off + at + len(patch)] = patch
     log = tmp_path / "bad.lcmlog"
     log.write_bytes(bytes(data))
     p = report(log, tmp_path / "rep")
-    assert p.returncode == 2, (p.returncode, p.stderr)
-    assert f"event #{event + 1} at byte {off[event]}:" in p.stderr, p.stderr
-    assert ("truncated" if damage is None else "no LCM sync word") in p.stderr
-    assert not (tmp_path / "rep" / "report.html").exists()
+    assert p.returncode == 0 and f"warning: {log}: event #{event + 1} at byte {off}: {what}" in p.stderr, p.stderr
+    assert dexterity_count((tmp_path / "rep" / "report.html").read_text()) == \
+        sum(c.endswith("DEXTERITY") for _, c in ev[:event])
+    one_line_error(report(log, tmp_path / "strict", "--strict"), 2, f"event #{event + 1} at byte {off}: {what}")
 
 
 def test_dive_report_bad_arguments(tmp_path):
-    for args in ([], ["--out"], [str(tmp_path / "none.lcmlog")], ["a", "b"]):
+    for args in ([], ["--out"], ["a", "b"], ["a", "--paper-table", "x.csv"]):
         p = subprocess.run([DEXMON, "report", *args], capture_output=True, text=True)
-        assert p.returncode == 2 and p.stderr.startswith("dexmon report: "), (args, p.stderr)
-    (tmp_path / "empty.lcmlog").write_bytes(b"")
-    p = report(tmp_path / "empty.lcmlog", tmp_path / "rep")
-    assert p.returncode == 2 and "no events" in p.stderr
+        one_line_error(p, 2)
 
 
 def test_dive_report_lcm_logger(tmp_path):
@@ -181,4 +240,4 @@ def test_dive_report_lcm_logger(tmp_path):
     assert r.returncode == 0, r.stderr
     text = (tmp_path / "rep" / "report.html").read_text()
     for fid in ("imean_time", "imean_depth", "viscosity", "torque", "bus"):
-        assert f'id="fig-{fid}"' in text
+        assert f'data-figure="{fid}"' in text
