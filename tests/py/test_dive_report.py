@@ -2,15 +2,18 @@
 recording, made with Debian's /usr/bin/python3 (no `lcm` module) and rendered by headless
 Chromium, shows every figure (found by their data-figure attributes, with a plot inside) and
 no test hook; the dive's UTC date and time and duration are the simulator's; a log without
-some channels leaves exactly those parts out; a record with a broken event header is reported
-up to there with a warning naming the offset LCM's own reader (lcm.EventLog.tell) gives for
-that event (exit 0), or exits 2 naming it with --strict; a log written by lcm-logger makes
-the same report."""
+some channels leaves exactly those parts out; a record cut at random byte offsets, or with a
+broken event header, is reported up to there with a warning naming the offset LCM's own reader
+(lcm.EventLog.tell) gives for that event (exit 0), or exits 2 naming it with --strict; the gaps
+of a record are its simulated SYNC losses and are drawn STALE; the paper's Table 2 appears
+only for a tank run or on request; errors are one line; peak memory does not grow with the
+record's length; a log written by lcm-logger makes the same report."""
 import base64
 import html as htmlmod
 import io
 import json
 import os
+import random
 import re
 import subprocess
 
@@ -23,6 +26,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 OUT = os.environ.get("OUT", "build/default")
 DEXMOND = os.path.join(ROOT, OUT, "bin", "dexmond")
 DEXMON = os.path.join(ROOT, OUT, "bin", "dexmon")
+SIM = os.path.join(ROOT, OUT, "bin", "dexmon-sim")
 DATA = os.path.join(ROOT, "tests", "data")
 LOG = os.path.join(DATA, "tank_hydraulic_22.log.gz")
 EPOCH_S = 1765000000  # dexmon-sim's log time of its t = 0 (firmware/sim/README.md)
@@ -63,6 +67,11 @@ def tank_log(tmp_path_factory):
 @pytest.fixture(scope="module")
 def short_log(tmp_path_factory):
     return record(LOG, tmp_path_factory.mktemp("short") / "short.lcmlog", head=20000)
+
+
+@pytest.fixture(scope="module")
+def faults_log(tmp_path_factory):
+    return record(os.path.join(DATA, "faults.log.gz"), tmp_path_factory.mktemp("faults") / "faults.lcmlog")
 
 
 def system_env():
@@ -186,6 +195,30 @@ def dexterity_count(text):
     return int(m.group(1)) if m else 0
 
 
+def test_dive_report_cut_at_random_bytes(short_log, tmp_path):
+    """A recorder killed mid-write: the record cut at seeded random byte offsets."""
+    ev = events(short_log)
+    data = open(short_log, "rb").read()
+    starts = [o for o, _ in ev]
+    rng = random.Random(24)
+    for cut in sorted(rng.sample(range(1, len(data)), 6)):
+        k = max(i for i, o in enumerate(starts) if o <= cut)
+        if starts[k] == cut:
+            continue  # an event boundary: a whole log
+        log = tmp_path / f"cut{cut}.lcmlog"
+        log.write_bytes(data[:cut])
+        p = report(log, tmp_path / f"rep{cut}")
+        assert p.returncode == 0, (cut, p.stderr)
+        assert p.stderr.count("\n") == 1 and p.stderr.startswith("dexmon report: warning: "), p.stderr
+        assert f"event #{k + 1} at byte {starts[k]}: truncated" in p.stderr, (cut, p.stderr)
+        text = (tmp_path / f"rep{cut}" / "report.html").read_text()
+        assert dexterity_count(text) == sum(c.endswith("DEXTERITY") for _, c in ev[:k]), cut
+        assert f"event #{k + 1} at byte {starts[k]}" in text
+        p = report(log, tmp_path / f"strict{cut}", "--strict")
+        one_line_error(p, 2, f"event #{k + 1} at byte {starts[k]}: truncated", "--strict")
+        assert not (tmp_path / f"strict{cut}" / "report.html").exists()
+
+
 @pytest.mark.parametrize("event,patch,at,what", [
     (7, b"\x00\x00\x00\x00", 0, "no LCM sync word"),    # its sync word overwritten
     (300, b"\x00\x00\x00\x00", 20, "bad channel length"),  # channel length 0
@@ -203,6 +236,93 @@ def test_dive_report_broken_framing(short_log, tmp_path, event, patch, at, what)
     assert dexterity_count((tmp_path / "rep" / "report.html").read_text()) == \
         sum(c.endswith("DEXTERITY") for _, c in ev[:event])
     one_line_error(report(log, tmp_path / "strict", "--strict"), 2, f"event #{event + 1} at byte {off}: {what}")
+
+
+def expected_sync_gaps():
+    """(start, end) in us of each SYNC loss of tests/data/faults.expected."""
+    out = []
+    for line in open(os.path.join(DATA, "faults.expected")):
+        if line.startswith("sync_missing"):
+            f = dict(kv.split("=") for kv in line.split()[1:] if "=" in kv)
+            t = float(f["t_s"])
+            out.append(((EPOCH_S + t) * 1e6, (EPOCH_S + t + float(f["duration_s"])) * 1e6))
+    return out
+
+
+def gap_rows(text):
+    """(from, to) of the gap table's rows, as us of the record's day."""
+    i = text.index("Gaps in the record")
+    rows = re.findall(r'<tr class="stale"><td>(\d\d):(\d\d):([\d.]+)</td><td>(\d\d):(\d\d):([\d.]+)</td>', text[i:])
+    day = (EPOCH_S // 86400) * 86400
+
+    def us(h, m, s):
+        return (day + int(h) * 3600 + int(m) * 60 + float(s)) * 1e6
+
+    return [(us(*r[:3]), us(*r[3:])) for r in rows]
+
+
+def test_dive_report_gaps_are_the_sync_losses_and_stale(faults_log, tmp_path):
+    p = report(faults_log, tmp_path / "rep")
+    assert p.returncode == 0, p.stderr
+    text = (tmp_path / "rep" / "report.html").read_text()
+    got, want = gap_rows(text), expected_sync_gaps()
+    assert len(got) == len(want) == 2, (got, want)
+    for (a, b), (wa, wb) in zip(got, want):
+        # From the last set before the first missing SYNC to the first set after the last one.
+        assert wa - 2000 - 1 <= a <= wa + 1 and wb - 1 <= b <= wb + 2000 + 1, ((a, b), (wa, wb))
+    assert stale_columns(figure_png(text, "imean_time")) >= 10  # the STALE veil over the 2-s loss
+    # 45 MPa only: no tank run, so no Table 2 unless asked for.
+    assert "paper Table 2" not in text and "no tank run" in text
+    p = report(faults_log, tmp_path / "asked", "--paper-table")
+    assert p.returncode == 0, p.stderr
+    assert "paper Table 2 (m)" in (tmp_path / "asked" / "report.html").read_text()
+
+
+def peak_rss_kb(cmd):
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=system_env())
+    _, status, usage = os.wait4(proc.pid, 0)
+    err = proc.stderr.read().decode()
+    proc.stderr.close()
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    assert proc.returncode == 0, err
+    return usage.ru_maxrss  # of dexmon and the children it waited for: python, dexmon eval
+
+
+def test_dive_report_memory_does_not_grow_with_the_record(tmp_path):
+    """The tank program for 40 s and for 160 s (4x; held at 115 MPa after 126 s): peak RSS of
+    the whole report (dexmon, python, its dexmon evals)."""
+    rss = []
+    for dur in (40, 160):
+        can = tmp_path / f"tank{dur}.log"
+        p = subprocess.run([SIM, os.path.join(DATA, "tank_hydraulic_22.scenario"), "--log", str(can), "--duration",
+                            str(dur), "--quiet"], capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr
+        log = record(can, tmp_path / f"tank{dur}.lcmlog")
+        rss.append(peak_rss_kb([DEXMON, "report", str(log), "-o", str(tmp_path / f"rep{dur}"), "--python",
+                                SYS_PYTHON]))
+    assert max(rss) < 300 * 1024, rss
+    assert rss[1] - rss[0] < 30 * 1024, rss  # 30 MB: the margin the measurements leave
+
+
+@pytest.mark.parametrize("case,code,words", [
+    ("out_under_file", 1, ["cannot create", "Not a directory"]),
+    ("log_is_dir", 2, ["Is a directory"]),
+    ("missing", 2, ["No such file or directory"]),
+    ("empty", 2, ["no events"]),
+    ("candump_gz", 2, ["gzip-compressed candump log", "dexmond --replay"]),
+    ("candump", 2, ["a candump log (text)"]),
+    ("yaml", 2, ["text, not an LCM event log"]),
+])
+def test_dive_report_errors_are_one_line(short_log, tmp_path, case, code, words):
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "empty.lcmlog").write_bytes(b"")
+    head = subprocess.run(f"zcat {LOG} | head -n 50", shell=True, capture_output=True).stdout
+    (tmp_path / "dump.log").write_bytes(head)
+    log, out = {"out_under_file": (short_log, tmp_path / "file" / "rep"), "log_is_dir": (tmp_path, None),
+                "missing": (tmp_path / "none.lcmlog", None), "empty": (tmp_path / "empty.lcmlog", None),
+                "candump_gz": (LOG, None), "candump": (tmp_path / "dump.log", None),
+                "yaml": (os.path.join(ROOT, "host", "config", "deepsea_arm.yaml"), None)}[case]
+    one_line_error(report(log, out or tmp_path / "rep"), code, *words)
 
 
 def test_dive_report_bad_arguments(tmp_path):
