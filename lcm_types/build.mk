@@ -1,4 +1,5 @@
-# LCM message types: lcm-gen -> C (static lib), C++ (headers), Python, Java (jar for lcm-spy).
+# LCM message types: lcm-gen -> C (static lib), C++ (headers), Python (with the .lcm files
+# beside it), Java (jar for lcm-spy).
 LCM_SRC    := $(sort $(wildcard lcm_types/dexmon/*.lcm))
 LCM_GEN    := $(BUILD)/lcm
 LCM_STAMP  := $(LCM_GEN)/.stamp
@@ -10,11 +11,12 @@ INCLUDE_DIRS += $(LCM_GEN)/c $(LCM_GEN)/cpp
 ALL_BINS     += $(LCM_C_LIB) $(LCM_JAR)
 export PYTHONPATH := $(abspath $(LCM_GEN)/python)$(if $(PYTHONPATH),:$(PYTHONPATH))
 
-$(LCM_STAMP): $(LCM_SRC)
+$(LCM_STAMP): $(LCM_SRC) lcm_types/build.mk
 	rm -rf $(LCM_GEN) && mkdir -p $(LCM_GEN)/c $(LCM_GEN)/cpp $(LCM_GEN)/python $(LCM_GEN)/java
 	lcm-gen --c --c-cpath $(LCM_GEN)/c --c-hpath $(LCM_GEN)/c \
 	        --cpp --cpp-std c++11 --cpp-hpath $(LCM_GEN)/cpp \
 	        --python --ppath $(LCM_GEN)/python --java --jpath $(LCM_GEN)/java $(LCM_SRC)
+	cp $(LCM_SRC) $(LCM_GEN)/python/dexmon/  # the layouts dexmon report decodes with (tools/lcm_columns.py)
 	touch $@
 # The sources are made by the stamp's recipe; their objects depend on the stamp itself (the
 # generic compile rules), which make sees remade, not on the files' mtimes read before it ran.

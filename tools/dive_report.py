@@ -354,7 +354,7 @@ def read(args, types, prog):
         raise Fail(2, f"{args.log}: {e.strerror}")
     if log.size == 0:
         raise Fail(2, f"{args.log}: no events (an empty file)")
-    scan = dive_scan.Scan(types, report_figures.NCOLS)
+    scan = dive_scan.Scan(types, args.types, report_figures.NCOLS)
     prog.size = max(log.size, 1)
     try:
         for batch in log.batches(scan.select):

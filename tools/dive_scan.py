@@ -1,6 +1,7 @@
-"""dexmon report's one pass over a record: each block of events decoded with lcm-gen's Python
-types (they need only struct) into the figures' envelopes, the gaps, the pressure plateaus,
-the alarm changes and the last STATUS, in memory bounded whatever the log's length.
+"""dexmon report's one pass over a record: each block of events decoded into columns
+(lcm_columns.py: the types' .lcm layouts, checked against lcm-gen's Python types, which need
+only struct) and folded into the figures' envelopes, the gaps, the pressure plateaus, the alarm
+changes and the last STATUS, in memory bounded whatever the log's length.
 
 A gap is an interval between consecutive DEXTERITY sets longer than 5 of the record's periods
 (the median interval of the first block), at most 1 s: the record holds nothing there, and the
@@ -12,9 +13,16 @@ import struct
 import numpy as np
 
 from envelope import Coverage, Envelope, Timeline
+from lcm_columns import Columns
 from plateaus import REST_RAD_S, Plateaus
 
 KINDS = ("DEXTERITY", "JOINT_STATE", "STATUS", "ALARM", "ACTUATOR")
+# The fields each kind's part reads (ALARM and STATUS are decoded message by message).
+FIELDS = {"DEXTERITY": ("utime", "valid", "invalid_reasons", "pressure_mpa", "depth_m", "oil", "i_mean_m",
+                        "viscosity_table_pa_s", "viscosity_pa_s", "dexterity_low_warning_m",
+                        "dexterity_low_critical_m", "tau_mod_nm", "tau_mod_dry_nm"),
+          "JOINT_STATE": ("utime", "q_rad", "qd_rad_s", "qdd_rad_s2"),
+          "ACTUATOR": ("utime", "confident", "viscosity_measured_pa_s")}
 GAP_PERIODS, GAP_MAX_S = 5, 1.0
 MAX_GAPS, MAX_CHANGES = 1000, 20000
 REASONS = ["JOINT_STALE", "ENCODER_FAULT", "PRESSURE_STALE", "PRESSURE_FAULT", "PARTIAL_SET", "OUT_OF_LIMITS",
@@ -31,7 +39,8 @@ def kind_of(channel):
 
 
 class Scan:
-    def __init__(self, types, ncols):
+    def __init__(self, types, types_dir, ncols):
+        self.columns = Columns(types_dir)
         self.types = {"DEXTERITY": types.dexterity_t, "JOINT_STATE": types.joint_state_t,
                       "STATUS": types.monitor_status_t, "ALARM": types.alarm_t, "ACTUATOR": types.actuator_health_t}
         self.tl = Timeline(ncols)
@@ -47,7 +56,7 @@ class Scan:
         self.gaps, self.open_gap, self.period_us, self.bound_us, self.prev = [], None, None, None, None
         self.hist = np.zeros((DEPTH_BINS, IMEAN_BINS), np.int32)
         self.plateaus, self.js = Plateaus(), None
-        self.torque, self.last_dex, self.status, self.confident = None, None, None, 0
+        self.torque, self.last, self.status, self.confident = None, None, None, 0
         self.changes, self.seqs, self.max_seq, self.changes_dropped = [], set(), None, 0
 
     def select(self, channel):
@@ -57,11 +66,18 @@ class Scan:
         return k
 
     def add(self, batch):
-        for k in ("JOINT_STATE", "DEXTERITY", "ACTUATOR", "ALARM"):
+        for k in ("JOINT_STATE", "DEXTERITY", "ACTUATOR"):
             if k in batch:
-                msgs = self._decode(k, batch[k])
-                if msgs:
-                    getattr(self, "_" + k.lower())(msgs)
+                cols, bad = self.columns.decode(self.types[k], batch[k], FIELDS[k])
+                self.undecoded[k] += bad
+                for c in cols:
+                    self.count[k] += len(c["utime"])
+                    self._times(c["utime"])
+                    getattr(self, "_" + k.lower())(c)
+        if "DEXTERITY" in batch:
+            self.last = batch["DEXTERITY"][-1]
+        if "ALARM" in batch:
+            self._alarm(batch["ALARM"])
         if "STATUS" in batch:  # 1 Hz, and only the last one is drawn: the others are counted
             self.count["STATUS"] += len(batch["STATUS"])
             self.status = batch["STATUS"][-1]
@@ -69,27 +85,14 @@ class Scan:
                 if m is not None:
                     self._times([m.utime])
 
-    def _decode(self, kind, datas):
-        cls, out = self.types[kind], []
-        for d in datas:
-            try:
-                out.append(cls.decode(d))
-            except (ValueError, struct.error):
-                self.undecoded[kind] += 1
-        self.count[kind] += len(out)
-        self._times([m.utime for m in out])
-        return out
-
     def _times(self, t):
-        if t:
-            self.t_first = min(t) if self.t_first is None else min(self.t_first, min(t))
-            self.t_last = max(t) if self.t_last is None else max(self.t_last, max(t))
+        if len(t):
+            lo, hi = int(np.min(t)), int(np.max(t))
+            self.t_first = lo if self.t_first is None else min(self.t_first, lo)
+            self.t_last = hi if self.t_last is None else max(self.t_last, hi)
 
-    def _joint_state(self, msgs):
-        nj = msgs[0].num_joints
-        msgs = [m for m in msgs if m.num_joints == nj]
-        t = np.fromiter((m.utime for m in msgs), np.int64, len(msgs))
-        rows = np.array([(*m.q_rad, *m.qd_rad_s, *m.qdd_rad_s2) for m in msgs], float).reshape(len(msgs), 3 * nj)
+    def _joint_state(self, c):
+        t, rows = c["utime"], np.hstack([c["q_rad"], c["qd_rad_s"], c["qdd_rad_s2"]])
         if self.js is not None and self.js[1].shape[1] == rows.shape[1]:
             t, rows = np.r_[self.js[0][-256:], t], np.vstack([self.js[1][-256:], rows])
         order = np.argsort(t, kind="stable")
@@ -105,22 +108,14 @@ class Scan:
             out[hit] = self.js[1][i[hit]]
         return out
 
-    def _dexterity(self, msgs):
-        nj = msgs[0].num_joints
-        msgs = [m for m in msgs if m.num_joints == nj]
-        t = np.fromiter((m.utime for m in msgs), np.int64, len(msgs))
-        f = np.array([(m.valid, m.invalid_reasons, m.pressure_mpa, m.depth_m, m.i_mean_m, m.viscosity_table_pa_s,
-                       m.viscosity_pa_s, m.dexterity_low_warning_m, m.dexterity_low_critical_m, *m.tau_mod_nm,
-                       *m.tau_mod_dry_nm) for m in msgs], float).reshape(len(msgs), 9 + 2 * nj)
-        oil = np.array([m.oil for m in msgs], object)
-        if np.any(t[1:] < t[:-1]):
-            order = np.argsort(t, kind="stable")
-            t, f, oil = t[order], f[order], oil[order]
-        self.last_dex = msgs[-1]
-        valid, reasons = f[:, 0] > 0, f[:, 1].astype(np.int64)
-        self._quality(t, valid, reasons)
-        self._figures(t, valid, f, nj)
-        self._plateaus(t[valid], f[valid], oil[valid])
+    def _dexterity(self, c):
+        if np.any(c["utime"][1:] < c["utime"][:-1]):
+            order = np.argsort(c["utime"], kind="stable")
+            c = {k: v[order] for k, v in c.items()}
+        t, valid = c["utime"], c["valid"].astype(bool)
+        self._quality(t, valid, c["invalid_reasons"].astype(np.int64))
+        self._figures(t, valid, c)
+        self._plateaus(t[valid], {k: v[valid] for k, v in c.items()})
 
     def _quality(self, t, valid, reasons):
         q = self.q
@@ -163,41 +158,48 @@ class Scan:
         if self.open_gap:
             g.append(self.open_gap)
 
-    def _figures(self, t, valid, f, nj):
+    def _figures(self, t, valid, c):
         cols = self.tl.columns(t)
         e = self.env
-        e["depth"].add(cols, f[:, 3])
-        e["imean"].add(cols, np.where(valid, f[:, 4], np.nan))
-        e["bands"].add(cols, f[:, 7:9])
-        e["visc"].add(cols, f[:, 5:7])
+        e["depth"].add(cols, c["depth_m"])
+        e["imean"].add(cols, np.where(valid, c["i_mean_m"], np.nan))
+        e["bands"].add(cols, np.column_stack([c["dexterity_low_warning_m"], c["dexterity_low_critical_m"]]))
+        e["visc"].add(cols, np.column_stack([c["viscosity_table_pa_s"], c["viscosity_pa_s"]]))
+        tm, dry = c["tau_mod_nm"], c["tau_mod_dry_nm"]
         if self.torque is None:
-            self.torque = Envelope(self.tl, nj)
-        tm, dry = f[:, 9:9 + nj], f[:, 9 + nj:9 + 2 * nj]
+            self.torque = Envelope(self.tl, tm.shape[1])
         with np.errstate(divide="ignore", invalid="ignore"):
             self.torque.add(cols, np.where(dry > 0, tm / dry, np.nan))
-        d, im = f[valid, 3], f[valid, 4]
+        d, im = c["depth_m"][valid], c["i_mean_m"][valid]
         ok = np.isfinite(d) & np.isfinite(im)
         di = np.clip(((d[ok] - DEPTH0_M) / DEPTH_BIN_M).astype(np.int64), 0, DEPTH_BINS - 1)
         ii = np.clip((im[ok] / IMEAN_BIN_M).astype(np.int64), 0, IMEAN_BINS - 1)
-        u, c = np.unique(di * IMEAN_BINS + ii, return_counts=True)
-        self.hist.ravel()[u] += c.astype(np.int32)
+        u, n = np.unique(di * IMEAN_BINS + ii, return_counts=True)
+        self.hist.ravel()[u] += n.astype(np.int32)
 
-    def _plateaus(self, t, f, oil):
+    def _plateaus(self, t, c):
         js = self._match(t)
         nj = js.shape[1] // 3
         with np.errstate(invalid="ignore"):
             rest = np.all(np.abs(js[:, nj:2 * nj]) < REST_RAD_S, axis=1)
-        rows = np.column_stack([t.astype(float), f[:, 4], f[:, 2], f[:, 3], js])
-        self.plateaus.add(t, f[:, 2], f[:, 3], oil, rest, rows)
+        rows = np.column_stack([t.astype(float), c["i_mean_m"], c["pressure_mpa"], c["depth_m"], js])
+        self.plateaus.add(t, c["pressure_mpa"], c["depth_m"], c["oil"], rest, rows)
 
-    def _actuator(self, msgs):
-        a = [m for m in msgs if m.confident]
-        self.confident += len(a)
-        if a:
-            t = np.fromiter((m.utime for m in a), np.int64, len(a))
-            self.env["measured"].add(self.tl.columns(t), [m.viscosity_measured_pa_s for m in a])
+    def _actuator(self, c):
+        a = c["confident"].astype(bool)
+        self.confident += int(a.sum())
+        if a.any():
+            self.env["measured"].add(self.tl.columns(c["utime"][a]), c["viscosity_measured_pa_s"][a])
 
-    def _alarm(self, msgs):
+    def _alarm(self, datas):
+        msgs = []
+        for d in datas:
+            try:
+                msgs.append(self.types["ALARM"].decode(d))
+            except (ValueError, struct.error):
+                self.undecoded["ALARM"] += 1
+        self.count["ALARM"] += len(msgs)
+        self._times([m.utime for m in msgs])
         for a in msgs:
             new = a.seq not in self.seqs if len(self.changes) < MAX_CHANGES else a.seq > self.max_seq
             self.max_seq = a.seq if self.max_seq is None else max(self.max_seq, a.seq)
@@ -218,6 +220,13 @@ class Scan:
 
     def last_status(self):
         return None if self.status is None else self._status(self.status)
+
+    def last_dex(self):
+        """The last DEXTERITY of the log (its oil and alarm settings label the figures)."""
+        try:
+            return None if self.last is None else self.types["DEXTERITY"].decode(self.last)
+        except (ValueError, struct.error):
+            return None
 
     def alarm_changes(self):
         return sorted(self.changes, key=lambda c: (c[0], c[1]))

@@ -26,6 +26,12 @@ STATE_COLOR = {1: "#d62728", 2: "#ff7f0e", 3: "#bcbd22", 4: "#9467bd", 5: "#17be
 EPOCH = mdates.date2num(datetime(1970, 1, 1, tzinfo=timezone.utc))
 
 
+def last(scan, name, default):
+    """A field of the record's last DEXTERITY (its oil, its alarm settings)."""
+    m = scan.last_dex()
+    return getattr(m, name) if m is not None else default
+
+
 def dates(t_us):
     return np.asarray(t_us, dtype=float) / 86400e6 + EPOCH
 
@@ -75,13 +81,13 @@ def imean_time(scan):
     x = dates(scan.tl.centres_us())
     n = len(x)
     warn, crit = e["bands"].hi[0, :n], e["bands"].hi[1, :n]
-    last = scan.last_dex
     if np.nanmax(crit, initial=0) > 0:
-        ax[1].fill_between(x, 0, crit, step="mid", color="#d62728", alpha=0.15, lw=0,
-                           label=f"DEXTERITY_LOW critical (< {last.dexterity_low_critical_m:g} m at the end)")
+        ax[1].fill_between(x, 0, crit, step="mid", color="#d62728", alpha=0.15, lw=0, label="DEXTERITY_LOW critical "
+                           f"(< {last(scan, 'dexterity_low_critical_m', np.nan):g} m at the end)")
     if np.nanmax(warn, initial=0) > 0:
         ax[1].fill_between(x, np.fmax(crit, 0), warn, step="mid", color="#ff7f0e", alpha=0.15, lw=0,
-                           label=f"DEXTERITY_LOW warning (< {last.dexterity_low_warning_m:g} m at the end)")
+                           label=f"DEXTERITY_LOW warning (< {last(scan, 'dexterity_low_warning_m', np.nan):g} m "
+                           "at the end)")
     line(ax[1], e["imean"], color="k", lw=0.8, label="I_mean (valid sets)")
     for a in ax:
         veils(a, scan, legend=a is ax[1])
@@ -115,7 +121,7 @@ def viscosity(scan):
     e = scan.env
     fig, ax = plt.subplots(figsize=(WIDTH_IN, 3.6))
     ax.set_yscale("log")
-    line(ax, e["visc"], 0, color="#8c564b", lw=1.2, label=f"table μ(p, T) ({scan.last_dex.oil})")
+    line(ax, e["visc"], 0, color="#8c564b", lw=1.2, label=f"table μ(p, T) ({last(scan, 'oil', '?')})")
     line(ax, e["visc"], 1, color="k", lw=0.8, ls="--", label="used by the model")
     if scan.confident:
         x, y = e["measured"].line()
@@ -132,7 +138,7 @@ def torque(scan):
     fig, ax = plt.subplots(figsize=(WIDTH_IN, 3.6))
     for j in range(scan.torque.lo.shape[0]):
         line(ax, scan.torque, j, lw=0.9, label=f"joint {j + 1}")
-    f = scan.last_dex.torque_bound_fraction
+    f = last(scan, "torque_bound_fraction", 0)
     if f > 0:
         ax.axhline(f, color="#d62728", ls="--", lw=1, label=f"TORQUE_BOUND_EXHAUSTED ({f:g})")
     veils(ax, scan)

@@ -69,8 +69,8 @@ TEST_LDLIBS_test_recorder      := -llcm
 DEXMON_CLI    ?= $(OUT)/bin/dexmon
 # dexmon report's script and its modules; it finds them, lcm-gen's Python types (python/) and
 # the paper's table in $(PREFIX)/share/dexmon (host/app/python_tool.hpp, find_share).
-REPORT_PY     := tools/dive_report.py tools/dive_scan.py tools/envelope.py tools/lcm_log.py tools/plateaus.py \
-                 tools/report_figures.py
+REPORT_PY     := tools/dive_report.py tools/dive_scan.py tools/envelope.py tools/lcm_columns.py tools/lcm_log.py \
+                 tools/plateaus.py tools/report_figures.py
 SYSTEMD_UNITDIR ?= $(PREFIX)/lib/systemd/system
 DEXMOND_USER  := dexmond
 KEY_DIR       := $(PREFIX)/etc/dexmon/keys
@@ -83,7 +83,8 @@ install: $(DEXMOND) $(DEXMON_CLI)
 	install -m 0644 tools/plot_alarms.py $(REPORT_PY) host/config/table2_dexterity_vs_depth.csv \
 	  $(DESTDIR)$(PREFIX)/share/dexmon/
 	install -d $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon
-	install -m 0644 $(LCM_GEN)/python/dexmon/*.py $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon/
+	install -m 0644 $(LCM_GEN)/python/dexmon/*.py $(LCM_GEN)/python/dexmon/*.lcm \
+	  $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon/
 	sed -e 's|^  path: ""|  path: /var/lib/$(DEXMOND_USER)/journal.sqlite|' \
 	    -e 's|^  keys_file: ""|  keys_file: $(KEY_DIR)/operators.keys|' host/config/deepsea_arm.yaml \
 	    > $(DESTDIR)$(PREFIX)/etc/dexmon/deepsea_arm.yaml

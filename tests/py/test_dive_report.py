@@ -2,7 +2,8 @@
 recording, made with Debian's /usr/bin/python3 (no `lcm` module) and rendered by headless
 Chromium, shows every figure (found by their data-figure attributes, with a plot inside) and
 no test hook; the dive's UTC date and time and duration are the simulator's; a log without
-some channels leaves exactly those parts out; a record cut at random byte offsets, or with a
+some channels leaves exactly those parts out; $DEXMON_SHARE is where the script, types and
+table are found, and without the .lcm layouts lcm-gen's decoder gives the same page; a record cut at random byte offsets, or with a
 broken event header, is reported up to there with a warning naming the offset LCM's own reader
 (lcm.EventLog.tell) gives for that event (exit 0), or exits 2 naming it with --strict; the gaps
 of a record are its simulated SYNC losses and are drawn STALE; the paper's Table 2 appears
@@ -15,6 +16,7 @@ import json
 import os
 import random
 import re
+import shutil
 import subprocess
 
 import lcm
@@ -79,9 +81,9 @@ def system_env():
     return {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "DEXMON_PYTHON", "DEXMON_SHARE")}
 
 
-def report(log, out, *extra, python=None):
+def report(log, out, *extra, python=None, env=None):
     cmd = [DEXMON, "report", str(log), "-o", str(out), *extra] + (["--python", python] if python else [])
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=system_env())
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=dict(system_env(), **(env or {})))
 
 
 def events(log):
@@ -188,6 +190,23 @@ def test_dive_report_missing_channels(tank_log, tmp_path, drop, gone, kept):
         assert f'data-figure="{fid}"' in text
     for s in drop:
         assert "…" + s in text, s
+
+
+def test_dive_report_share_dir_and_lcm_gen_decoder(short_log, tmp_path):
+    """DEXMON_SHARE names where the script, the types and the table are; without the .lcm
+    layouts there every message goes through lcm-gen's decoder: the same page."""
+    share = tmp_path / "share"
+    shutil.copytree(os.path.join(ROOT, "tools"), share, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(os.path.join(ROOT, "host", "config", "table2_dexterity_vs_depth.csv"), share)
+    shutil.copytree(os.path.join(ROOT, "build", "lcm", "python"), share / "python",
+                    ignore=shutil.ignore_patterns("*.lcm", "__pycache__"))
+    fast = report(short_log, tmp_path / "fast")
+    slow = report(short_log, tmp_path / "slow", env={"DEXMON_SHARE": str(share)})
+    assert fast.returncode == 0 and slow.returncode == 0, (fast.stderr, slow.stderr)
+    assert (tmp_path / "fast" / "report.html").read_bytes() == (tmp_path / "slow" / "report.html").read_bytes()
+    (share / "dive_report.py").unlink()
+    one_line_error(report(short_log, tmp_path / "none", env={"DEXMON_SHARE": str(share)}), 1,
+                   "dive_report.py not found")
 
 
 def dexterity_count(text):
