@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.dates as mdates  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker as mticker  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
@@ -121,6 +122,7 @@ def viscosity(scan):
     e = scan.env
     fig, ax = plt.subplots(figsize=(WIDTH_IN, 3.6))
     ax.set_yscale("log")
+    ax.yaxis.set_minor_formatter(mticker.LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
     line(ax, e["visc"], 0, color="#8c564b", lw=1.2, label=f"table μ(p, T) ({last(scan, 'oil', '?')})")
     line(ax, e["visc"], 1, color="k", lw=0.8, ls="--", label="used by the model")
     if scan.confident:
