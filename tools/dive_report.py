@@ -176,7 +176,7 @@ class Page:
                 ("period (median interval)", f"{(s.period_us or 0) / 1e3:.4g} ms"),
                 ("recorded time", f"{q['recorded_s']:.2f} s"), ("invalid time", f"{q['invalid_s']:.2f} s"),
                 ("STALE: gaps in the record", f"{q['gaps']} (no DEXTERITY for over {bound:.4g} ms), "
-                                              f"{q['gap_s']:.2f} s without")]
+                                              f"{q['gap_s']:.2f} s in all")]
         classes = [None] * 5 + ["stale" if q["gaps"] else None]
         for b, name in enumerate(dive_scan.REASONS):
             if q["reason_n"][b]:
