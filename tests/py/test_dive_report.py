@@ -3,7 +3,8 @@ recording, made with Debian's /usr/bin/python3 (no `lcm` module) and rendered by
 Chromium, shows every figure (found by their data-figure attributes, with a plot inside) and
 no test hook; the dive's UTC date and time and duration are the simulator's; a log without
 some channels leaves exactly those parts out; $DEXMON_SHARE is where the script, types and
-table are found, and without the .lcm layouts lcm-gen's decoder gives the same page; a record cut at random byte offsets, or with a
+table are found, and without the .lcm layouts lcm-gen's decoder gives the same page; progress
+goes to stderr when it is a terminal; a record cut at random byte offsets, or with a
 broken event header, is reported up to there with a warning naming the offset LCM's own reader
 (lcm.EventLog.tell) gives for that event (exit 0), or exits 2 naming it with --strict; the gaps
 of a record are its simulated SYNC losses and are drawn STALE; the paper's Table 2 appears
@@ -14,6 +15,7 @@ import html as htmlmod
 import io
 import json
 import os
+import pty
 import random
 import re
 import shutil
@@ -207,6 +209,31 @@ def test_dive_report_share_dir_and_lcm_gen_decoder(short_log, tmp_path):
     (share / "dive_report.py").unlink()
     one_line_error(report(short_log, tmp_path / "none", env={"DEXMON_SHARE": str(share)}), 1,
                    "dive_report.py not found")
+
+
+def test_dive_report_progress_on_a_terminal(short_log, tmp_path):
+    """stderr a terminal (a pty): a progress line rewritten in place, cleared at the end;
+    not a terminal: nothing (the tank test)."""
+    master, slave = pty.openpty()
+    p = subprocess.Popen([DEXMON, "report", str(short_log), "-o", str(tmp_path / "rep")], stdout=subprocess.PIPE,
+                         stderr=slave, env=system_env())
+    os.close(slave)
+    tty = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # EIO: the last writer closed it
+            break
+        if not chunk:
+            break
+        tty += chunk
+    os.close(master)
+    assert p.wait(timeout=600) == 0 and p.stdout.read().strip().endswith(b"report.html")
+    p.stdout.close()
+    size_mb = os.path.getsize(short_log) / 1e6
+    lines = tty.split(b"\r")
+    assert re.search(rb"dexmon report: .*short\.lcmlog: \d+ of %d MB read \(\d+ %%\)" % round(size_mb), tty), tty
+    assert b"drawing the figures" in tty and lines[-1] == b"\x1b[K", lines[-3:]
 
 
 def dexterity_count(text):
