@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """dexmon report's page: one self-contained HTML file of a recorded dive or tank run from an
 LCM event log of dexmond's messages (its recorder or lcm-logger), every figure a PNG embedded
-as base64. Runs with Debian's python3, numpy and matplotlib; reads the log with lcm_log.py
-and decodes with lcm-gen's Python types (--types), in one pass in bounded memory.
+as base64. Runs with Debian's python3, numpy and matplotlib, in one pass over the log in
+bounded memory (dive_scan.py): the framing read by lcm_log.py, the messages decoded by
+lcm_columns.py from the .lcm layouts beside lcm-gen's Python types (--types).
 
 Parts, each from the channels it needs (a channel is recognised by the end of its name, so any
 prefix works; a part whose channel is missing is left out with a note): I_mean against time,
@@ -55,8 +56,9 @@ class Fail(Exception):
 
 
 def utc(t_us, date=False):
+    """A time (us since the epoch) in UTC: 2025-12-06 05:46:40 with the date, else 05:46:40.002."""
     d = datetime.fromtimestamp(t_us / 1e6, tz=timezone.utc)
-    return d.strftime("%Y-%m-%d %H:%M:%S" if date else "%H:%M:%S.%f")[:None if date else -3]
+    return d.strftime("%Y-%m-%d %H:%M:%S") if date else d.strftime("%H:%M:%S.%f")[:-3]
 
 
 def span_text(s):
@@ -227,7 +229,8 @@ class Page:
 
     def table2_note(self, table2, tank):
         if not self.paper:
-            return f'<p class="missing">The paper\'s Table 2 is not at {html.escape(self.a.paper)}.</p>'
+            where = f"at {html.escape(self.a.paper)}" if self.a.paper else "installed"
+            return f'<p class="missing">The paper\'s Table 2 is not {where}.</p>'
         if table2 and not tank:
             return "<p>The paper's Table 2 is compared on request (--paper-table): this record is no tank run.</p>"
         if not table2:
