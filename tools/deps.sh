@@ -28,6 +28,7 @@ APT_PKGS=(
   junit4                                               # unit tests of the lcm-spy plugins' model (spy/test)
   chromium                                             # dexmon report: the report test renders the HTML headless
   python3-numpy python3-matplotlib                     # dexmon report and the plotters run with Debian's python3
+  time                                                 # /usr/bin/time: the report test's peak RSS
 )
 
 missing=()

@@ -324,14 +324,15 @@ def test_dive_report_gaps_are_the_sync_losses_and_stale(faults_log, tmp_path):
     assert "paper Table 2 (m)" in (tmp_path / "asked" / "report.html").read_text()
 
 
-def peak_rss_kb(cmd):
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=system_env())
-    _, status, usage = os.wait4(proc.pid, 0)
-    err = proc.stderr.read().decode()
-    proc.stderr.close()
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    assert proc.returncode == 0, err
-    return usage.ru_maxrss  # of dexmon and the children it waited for: python, dexmon eval
+def peak_rss_kb(cmd, tmp_path):
+    """Peak RSS of cmd and the children it waited for (python, its dexmon evals), by GNU time:
+    a child forked from pytest itself would count pytest's own pages (Linux keeps the highest
+    RSS across exec)."""
+    out = tmp_path / "rss.txt"
+    p = subprocess.run(["/usr/bin/time", "-f", "%M", "-o", str(out), *cmd], capture_output=True, text=True,
+                       env=system_env(), timeout=600)
+    assert p.returncode == 0, p.stderr
+    return int(out.read_text().split()[-1])
 
 
 def test_dive_report_memory_does_not_grow_with_the_record(tmp_path):
@@ -345,7 +346,7 @@ def test_dive_report_memory_does_not_grow_with_the_record(tmp_path):
         assert p.returncode == 0, p.stderr
         log = record(can, tmp_path / f"tank{dur}.lcmlog")
         rss.append(peak_rss_kb([DEXMON, "report", str(log), "-o", str(tmp_path / f"rep{dur}"), "--python",
-                                SYS_PYTHON]))
+                                SYS_PYTHON], tmp_path))
     assert max(rss) < 300 * 1024, rss
     assert rss[1] - rss[0] < 30 * 1024, rss  # 30 MB: the margin the measurements leave
 
