@@ -36,6 +36,16 @@ template <typename Mt> std::string rows(const Mt& m)
     return s + "]";
 }
 
+// A quantity as JSON: a number, a list (a vector) or a list of rows (a matrix).
+std::string json(double v) { return num(v); }
+template <typename D> std::string json(const Eigen::MatrixBase<D>& m)
+{
+    if constexpr (D::ColsAtCompileTime == 1)
+        return vec(m);
+    else
+        return rows(m);
+}
+
 std::string quote(const std::string& t)
 {
     std::string s = "\"";
@@ -82,28 +92,11 @@ void print_json(const Run& x)
         x.cfg.oil_temperature.correction ? num(x.in.oil_temp_c).c_str() : "null",
         x.cfg.oil_temperature.correction ? "true" : "false", quote(to_string(x.cfg.speed_mode)).c_str(),
         quote(x.cfg.source_path).c_str(), quote(x.cfg.urdf_path).c_str());
-    std::printf(" \"tool_pos_m\":%s,\n \"M\":%s,\n \"J_v\":%s,\n \"Jdot_qd_m_s2\":%s,\n", vec(r.tool_pos_m).c_str(),
-                rows(r.M).c_str(), rows(r.J_v).c_str(), vec(r.Jdot_qd_m_s2).c_str());
-    std::printf(" \"nqd_nm\":%s,\n \"g_nm\":%s,\n \"O_nm\":%s,\n \"W_R_nm\":%s,\n \"W_M_nm\":%s,\n"
-                " \"W_nm\":%s,\n \"f_nm\":%s,\n",
-                vec(r.nqd_nm).c_str(), vec(r.g_nm).c_str(), vec(r.O_nm).c_str(), vec(r.W_R_nm).c_str(),
-                vec(r.W_M_nm).c_str(), vec(r.W_nm).c_str(), vec(r.f_nm).c_str());
-    std::printf(" \"nu_cst\":%s,\n \"mu_pa_s\":%s,\n \"mu_table_pa_s\":%s,\n"
-                " \"oil_barus\":{\"nu0_cst\":%s,\"alpha_per_mpa\":%s},\n",
-                num(r.nu_cst).c_str(), num(r.mu_pa_s).c_str(), num(r.mu_table_pa_s).c_str(),
-                num(x.barus.nu0_cst).c_str(), num(x.barus.alpha_per_mpa).c_str());
-    std::printf(" \"tau_v_nm\":%s,\n \"tau_vref_nm\":%s,\n \"qd_lim_rad_s\":%s,\n \"qd_ref_rad_s\":%s,\n"
-                " \"tau_mod_nm\":%s,\n \"tau_mod_dry_nm\":%s,\n",
-                vec(r.tau_v_nm).c_str(), vec(r.tau_vref_nm).c_str(), vec(r.qd_lim_rad_s).c_str(),
-                vec(r.qd_ref_rad_s).c_str(), vec(r.tau_mod_nm).c_str(), vec(r.tau_mod_dry_nm).c_str());
-    std::printf(" \"axes_m_s2\":%s,\n \"axis_dirs\":%s,\n \"centre_m_s2\":%s,\n \"v_max_m_s\":%s,\n"
-                " \"dis_m\":%s,\n \"i_mean_m\":%s,\n",
-                vec(r.axes_m_s2).c_str(), rows(r.axis_dirs.transpose()).c_str(), vec(r.centre_m_s2).c_str(),
-                vec(r.v_max_m_s).c_str(), vec(r.dis_m).c_str(), num(r.i_mean_m).c_str());
-    std::printf(" \"manipulability_m3\":%s,\n \"condition_number\":%s,\n \"depth_m\":%s,\n"
-                " \"out_of_limits\":%s,\n \"warnings\":%s}\n",
-                num(r.manipulability_m3).c_str(), num(r.condition_number).c_str(), num(r.depth_m).c_str(),
-                limits.c_str(), warn.c_str());
+    for_each_quantity(r, [](const char* name, const auto& v, const QuantityBound&) {
+        std::printf(" \"%s\":%s,\n", name, json(v).c_str());
+    });
+    std::printf(" \"oil_barus\":{\"nu0_cst\":%s,\"alpha_per_mpa\":%s},\n \"out_of_limits\":%s,\n \"warnings\":%s}\n",
+                num(x.barus.nu0_cst).c_str(), num(x.barus.alpha_per_mpa).c_str(), limits.c_str(), warn.c_str());
 }
 
 void line(const char* label, const std::string& value) { std::printf("%-26s %s\n", label, value.c_str()); }

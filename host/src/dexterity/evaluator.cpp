@@ -398,37 +398,45 @@ void stage_ellipsoid(const EvalParams& p, Workspace& ws, EvalResult& r) noexcept
 }
 
 namespace {
-struct Quantity {
-    const char* name;
-    const double* v;
-    int n;
-    double min; // -inf: any finite value
-};
 
 constexpr double kBeyondAnyArm = 1e12; // N m, m/s^2, kg m^2, cSt, ...: no manipulator gets near
 
-// The common case in a few vector sums: the sum of every magnitude within kBeyondAnyArm (so
-// each is finite and within it; NaN and inf fail the comparison), no magnitude negative,
-// M's diagonal positive, the condition number >= 1. False sends unsound_quantity to the
-// element-by-element search, which decides.
+double abs_sum(double v) noexcept { return std::fabs(v); }
+template <class D> double abs_sum(const Eigen::MatrixBase<D>& m) noexcept { return m.cwiseAbs().sum(); }
+double min_of(double v) noexcept { return v; }
+template <class D> double min_of(const Eigen::MatrixBase<D>& m) noexcept { return m.minCoeff(); }
+
+// Every element of v within its bound (NaN fails every comparison).
+bool within(double v, const QuantityBound& b) noexcept
+{
+    if (b.inf_allowed) return v >= b.min;
+    return std::fabs(v) <= kBeyondAnyArm && v >= b.min;
+}
+template <class D> bool within(const Eigen::MatrixBase<D>& m, const QuantityBound& b) noexcept
+{
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+        for (Eigen::Index j = 0; j < m.cols(); ++j)
+            if (!within(double(m(i, j)), b)) return false;
+    return true;
+}
+
+// The common case in one sum per quantity: every finite magnitude together within
+// kBeyondAnyArm (so each is finite and within it; NaN and inf fail the comparison), no
+// non-negative quantity below 0, M's diagonal positive, the condition number >= 1. False
+// sends unsound_quantity to the element-by-element search, which decides.
 bool sound_fast(const EvalResult& r) noexcept
 {
-    // added element-wise per shape first: one horizontal sum per shape, not per quantity
-    const Vec6 six = r.nqd_nm.cwiseAbs() + r.g_nm.cwiseAbs() + r.O_nm.cwiseAbs() + r.W_R_nm.cwiseAbs() +
-                     r.W_M_nm.cwiseAbs() + r.W_nm.cwiseAbs() + r.f_nm.cwiseAbs() + r.tau_v_nm.cwiseAbs() +
-                     r.tau_vref_nm.cwiseAbs() + r.qd_lim_rad_s.cwiseAbs() + r.qd_ref_rad_s.cwiseAbs() +
-                     r.tau_mod_nm.cwiseAbs() + r.tau_mod_dry_nm.cwiseAbs();
-    const Vec3 three = r.tool_pos_m.cwiseAbs() + r.Jdot_qd_m_s2.cwiseAbs() + r.axes_m_s2.cwiseAbs() +
-                       r.centre_m_s2.cwiseAbs() + r.v_max_m_s.cwiseAbs() + r.dis_m.cwiseAbs();
-    const double sum = six.sum() + three.sum() + r.M.cwiseAbs().sum() + r.J_v.cwiseAbs().sum() +
-                       r.axis_dirs.cwiseAbs().sum() + std::fabs(r.nu_cst) + std::fabs(r.mu_pa_s) +
-                       std::fabs(r.i_mean_m) + std::fabs(r.manipulability_m3) + std::fabs(r.depth_m);
-    if (!(sum <= kBeyondAnyArm)) return false;
-    const double low =
-        std::min({r.nu_cst, r.mu_pa_s, r.tau_vref_nm.minCoeff(), r.qd_lim_rad_s.minCoeff(), r.qd_ref_rad_s.minCoeff(),
-                  r.tau_mod_nm.minCoeff(), r.tau_mod_dry_nm.minCoeff(), r.axes_m_s2.minCoeff(), r.v_max_m_s.minCoeff(),
-                  r.dis_m.minCoeff(), r.i_mean_m, r.manipulability_m3});
-    return low >= 0 && r.M.diagonal().minCoeff() > 0 && r.condition_number >= 1;
+    double sum = 0, low = 0;
+    bool ok = r.M.diagonal().minCoeff() > 0;
+    for_each_quantity(r, [&](const char*, const auto& v, const QuantityBound& b) {
+        if (b.inf_allowed) {
+            ok &= within(v, b);
+            return;
+        }
+        sum += abs_sum(v);
+        if (b.min == 0) low = std::min(low, min_of(v));
+    });
+    return ok && sum <= kBeyondAnyArm && low >= 0;
 }
 
 } // namespace
@@ -436,41 +444,11 @@ bool sound_fast(const EvalResult& r) noexcept
 const char* unsound_quantity(const EvalResult& r) noexcept
 {
     if (sound_fast(r)) return nullptr;
-    constexpr double kAny = -std::numeric_limits<double>::infinity();
-    const Quantity q[] = {
-        {"tool_pos_m", r.tool_pos_m.data(), 3, kAny},
-        {"M", r.M.data(), 36, kAny},
-        {"J_v", r.J_v.data(), 18, kAny},
-        {"Jdot_qd_m_s2", r.Jdot_qd_m_s2.data(), 3, kAny},
-        {"nqd_nm", r.nqd_nm.data(), 6, kAny},
-        {"g_nm", r.g_nm.data(), 6, kAny},
-        {"O_nm", r.O_nm.data(), 6, kAny},
-        {"W_R_nm", r.W_R_nm.data(), 6, kAny},
-        {"W_M_nm", r.W_M_nm.data(), 6, kAny},
-        {"W_nm", r.W_nm.data(), 6, kAny},
-        {"f_nm", r.f_nm.data(), 6, kAny},
-        {"nu_cst", &r.nu_cst, 1, 0},
-        {"mu_pa_s", &r.mu_pa_s, 1, 0},
-        {"tau_v_nm", r.tau_v_nm.data(), 6, kAny},
-        {"tau_vref_nm", r.tau_vref_nm.data(), 6, 0},
-        {"qd_lim_rad_s", r.qd_lim_rad_s.data(), 6, 0},
-        {"qd_ref_rad_s", r.qd_ref_rad_s.data(), 6, 0},
-        {"tau_mod_nm", r.tau_mod_nm.data(), 6, 0},
-        {"tau_mod_dry_nm", r.tau_mod_dry_nm.data(), 6, 0},
-        {"axes_m_s2", r.axes_m_s2.data(), 3, 0},
-        {"axis_dirs", r.axis_dirs.data(), 9, kAny},
-        {"centre_m_s2", r.centre_m_s2.data(), 3, kAny},
-        {"v_max_m_s", r.v_max_m_s.data(), 3, 0},
-        {"dis_m", r.dis_m.data(), 3, 0},
-        {"i_mean_m", &r.i_mean_m, 1, 0},
-        {"manipulability_m3", &r.manipulability_m3, 1, 0},
-        {"depth_m", &r.depth_m, 1, kAny},
-    };
-    for (const Quantity& x : q) {
-        bool bad = false;
-        for (int i = 0; i < x.n; ++i) bad |= !(std::fabs(x.v[i]) <= kBeyondAnyArm) | (x.v[i] < x.min); // NaN fails
-        if (bad) return x.name;
-    }
+    const char* bad = nullptr;
+    for_each_quantity(r, [&](const char* name, const auto& v, const QuantityBound& b) {
+        if (!bad && !b.inf_allowed && !within(v, b)) bad = name;
+    });
+    if (bad) return bad;
     for (int j = 0; j < kJoints; ++j)
         if (!(r.M(j, j) > 0)) return "M";
     if (!(r.condition_number >= 1)) return "condition_number"; // +inf passes: an exact singularity

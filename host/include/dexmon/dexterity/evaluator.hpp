@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 
 #include "dexmon/model/model_config.hpp"
 #include "dexmon/model/arm_model.hpp"
@@ -56,6 +57,50 @@ struct EvalResult {
     std::uint8_t out_of_limits = 0; // bit j set: joint j+1 outside its URDF limits (not clamped)
     bool numeric_fault = false;     // a quantity is not finite or not physical (unsound_quantity)
 };
+
+// What a quantity of a result may physically be: at least min (-inf: any finite value), and
+// +inf only where inf_allowed (the condition number of an exact singularity).
+struct QuantityBound {
+    double min;
+    bool inf_allowed;
+};
+constexpr QuantityBound kAnyFinite{-std::numeric_limits<double>::infinity(), false}, kNonNegative{0, false};
+
+// Every quantity of a result, in `dexmon eval --json` order: f(name, value, bound), value a
+// double or an Eigen expression (axis_dirs as rows e_i, as --json prints it). The soundness
+// check, the JSON and every other reader of all quantities go through this one list.
+template <class R, class F> void for_each_quantity(R& r, F&& f)
+{
+    f("tool_pos_m", r.tool_pos_m, kAnyFinite);
+    f("M", r.M, kAnyFinite);
+    f("J_v", r.J_v, kAnyFinite);
+    f("Jdot_qd_m_s2", r.Jdot_qd_m_s2, kAnyFinite);
+    f("nqd_nm", r.nqd_nm, kAnyFinite);
+    f("g_nm", r.g_nm, kAnyFinite);
+    f("O_nm", r.O_nm, kAnyFinite);
+    f("W_R_nm", r.W_R_nm, kAnyFinite);
+    f("W_M_nm", r.W_M_nm, kAnyFinite);
+    f("W_nm", r.W_nm, kAnyFinite);
+    f("f_nm", r.f_nm, kAnyFinite);
+    f("nu_cst", r.nu_cst, kNonNegative);
+    f("mu_pa_s", r.mu_pa_s, kNonNegative);
+    f("mu_table_pa_s", r.mu_table_pa_s, kNonNegative);
+    f("tau_v_nm", r.tau_v_nm, kAnyFinite);
+    f("tau_vref_nm", r.tau_vref_nm, kNonNegative);
+    f("qd_lim_rad_s", r.qd_lim_rad_s, kNonNegative);
+    f("qd_ref_rad_s", r.qd_ref_rad_s, kNonNegative);
+    f("tau_mod_nm", r.tau_mod_nm, kNonNegative);
+    f("tau_mod_dry_nm", r.tau_mod_dry_nm, kNonNegative);
+    f("axes_m_s2", r.axes_m_s2, kNonNegative);
+    f("axis_dirs", r.axis_dirs.transpose(), kAnyFinite);
+    f("centre_m_s2", r.centre_m_s2, kAnyFinite);
+    f("v_max_m_s", r.v_max_m_s, kNonNegative);
+    f("dis_m", r.dis_m, kNonNegative);
+    f("i_mean_m", r.i_mean_m, kNonNegative);
+    f("manipulability_m3", r.manipulability_m3, kNonNegative);
+    f("depth_m", r.depth_m, kAnyFinite);
+    f("condition_number", r.condition_number, QuantityBound{1, true});
+}
 
 // The first quantity of r, by its `dexmon eval --json` name, that is not finite or not
 // physical: NaN, +-inf or a magnitude above 1e12 (in the unit of its name: no arm's torque,
