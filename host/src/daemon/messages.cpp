@@ -34,20 +34,9 @@ Messages::Messages(const std::string& source_name)
 void Messages::wire_joint_state_and_dexterity()
 {
     js_.num_joints = kJoints;
-    js_.q_rad = jsa_.q;
-    js_.qd_rad_s = jsa_.qd;
-    js_.qdd_rad_s2 = jsa_.qdd;
-    js_.motor_current_a = jsa_.cur;
-    js_.motor_speed_rad_s = jsa_.spd;
-    js_.winding_temp_c = jsa_.temp;
-    js_.flags = jsa_.flags;
-    js_.valid = jsa_.valid;
+    publish::wire_arrays(js_, js_store_);
     dex_.num_joints = kJoints;
-    dex_.tau_v_nm = dxa_.tau_v;
-    dex_.tau_vref_nm = dxa_.tau_vref;
-    dex_.qd_lim_rad_s = dxa_.qd_lim;
-    dex_.tau_mod_nm = dxa_.tau_mod;
-    dex_.tau_mod_dry_nm = dxa_.tau_mod_dry;
+    publish::wire_arrays(dex_, dex_store_);
     dex_.oil = oil_;
     dex_.sync_counter = -1;
 }
@@ -56,37 +45,17 @@ void Messages::wire_status()
 {
     st_.source = source_;
     st_.num_ids = state::kNumIds;
-    for (int i = 0; i < state::kNumIds; ++i) sta_.can_id[i] = int16_t(dxm_protocol_ids[i]);
-    st_.can_id = sta_.can_id;
-    st_.frames_ok = sta_.ok;
-    st_.frames_ok_some_lost = sta_.ok_some_lost;
-    st_.frames_lost = sta_.lost;
-    st_.frames_repeated = sta_.repeated;
-    st_.frames_wrong_crc = sta_.wrong_crc;
-    st_.frames_invalid = sta_.invalid;
     st_.num_nodes = state::kNumNodes;
-    for (int n = 0; n < state::kNumNodes; ++n) sta_.node_id[n] = int8_t(dxm_node_ids[n]);
-    st_.node_id = sta_.node_id;
-    st_.node_nmt_state = sta_.nmt;
-    st_.node_lost = sta_.lost_flag;
-    st_.node_awaited = sta_.awaited;
-    st_.node_heartbeat_age_s = sta_.heartbeat_age_s;
+    publish::wire_arrays(st_, st_store_);
+    for (int i = 0; i < state::kNumIds; ++i) st_.can_id[i] = int16_t(dxm_protocol_ids[i]);
+    for (int n = 0; n < state::kNumNodes; ++n) st_.node_id[n] = int8_t(dxm_node_ids[n]);
     st_.journal_error = journal_error_;
 }
 
 void Messages::wire_actuator()
 {
     ah_.num_joints = kJoints;
-    ah_.identified = aha_.identified;
-    ah_.friction_identified = aha_.friction_identified;
-    ah_.viscosity_ratio_joint = aha_.k;
-    ah_.viscosity_ratio_joint_se = aha_.k_se;
-    ah_.b_nm_s_rad = aha_.b;
-    ah_.tau_v_measured_nm = aha_.tau_v;
-    ah_.seal_friction_nm = aha_.f_c;
-    ah_.seal_friction_se_nm = aha_.f_c_se;
-    ah_.residual_rms_nm = aha_.rms;
-    ah_.samples = aha_.samples;
+    publish::wire_arrays(ah_, ah_store_);
 }
 
 void Messages::set_oil(const std::string& oil) { std::snprintf(oil_, sizeof oil_, "%s", oil.c_str()); }
@@ -108,14 +77,14 @@ const dexmon_joint_state_t& Messages::joint_state(const state::SampleSet& s, con
     js_.partial = s.partial;
     for (int j = 0; j < kJoints; ++j) {
         const state::JointSample& q = s.joints[size_t(j)];
-        jsa_.q[j] = q.q_rad;
-        jsa_.qd[j] = q.qd_rad_s;
-        jsa_.qdd[j] = q.qdd_rad_s2;
-        jsa_.cur[j] = q.motor_current_a;
-        jsa_.spd[j] = q.motor_speed_rad_s;
-        jsa_.temp[j] = q.winding_temp_c;
-        jsa_.flags[j] = int16_t(v.flags[size_t(j)]);
-        jsa_.valid[j] = v.joint_valid[size_t(j)];
+        js_.q_rad[j] = q.q_rad;
+        js_.qd_rad_s[j] = q.qd_rad_s;
+        js_.qdd_rad_s2[j] = q.qdd_rad_s2;
+        js_.motor_current_a[j] = q.motor_current_a;
+        js_.motor_speed_rad_s[j] = q.motor_speed_rad_s;
+        js_.winding_temp_c[j] = q.winding_temp_c;
+        js_.flags[j] = int16_t(v.flags[size_t(j)]);
+        js_.valid[j] = v.joint_valid[size_t(j)];
     }
     return js_;
 }
@@ -133,11 +102,11 @@ const dexmon_dexterity_t& Messages::dexterity(const state::SampleSet& s, const V
     dex_.viscosity_cst = r.nu_cst;
     dex_.viscosity_pa_s = r.mu_pa_s;
     for (int j = 0; j < kJoints; ++j) {
-        dxa_.tau_v[j] = r.tau_v_nm[j];
-        dxa_.tau_vref[j] = r.tau_vref_nm[j];
-        dxa_.qd_lim[j] = r.qd_lim_rad_s[j];
-        dxa_.tau_mod[j] = r.tau_mod_nm[j];
-        dxa_.tau_mod_dry[j] = r.tau_mod_dry_nm[j];
+        dex_.tau_v_nm[j] = r.tau_v_nm[j];
+        dex_.tau_vref_nm[j] = r.tau_vref_nm[j];
+        dex_.qd_lim_rad_s[j] = r.qd_lim_rad_s[j];
+        dex_.tau_mod_nm[j] = r.tau_mod_nm[j];
+        dex_.tau_mod_dry_nm[j] = r.tau_mod_dry_nm[j];
     }
     for (int i = 0; i < 3; ++i) {
         dex_.axis_accel_m_s2[i] = r.axes_m_s2[i];
@@ -171,16 +140,16 @@ const dexmon_actuator_health_t& Messages::actuator(const ActuatorHealth& h) noex
     ah_.joints_identified = int8_t(e.joints_identified);
     for (int j = 0; j < kJoints; ++j) {
         const estimate::JointEstimate& o = e.joint[size_t(j)];
-        aha_.identified[j] = o.identified;
-        aha_.friction_identified[j] = o.friction_identified;
-        aha_.k[j] = o.k;
-        aha_.k_se[j] = o.k_se;
-        aha_.b[j] = o.b_nm_s_rad;
-        aha_.tau_v[j] = o.tau_v_nm;
-        aha_.f_c[j] = o.f_c_nm;
-        aha_.f_c_se[j] = o.f_c_se_nm;
-        aha_.rms[j] = o.residual_rms_nm;
-        aha_.samples[j] = o.samples;
+        ah_.identified[j] = o.identified;
+        ah_.friction_identified[j] = o.friction_identified;
+        ah_.viscosity_ratio_joint[j] = o.k;
+        ah_.viscosity_ratio_joint_se[j] = o.k_se;
+        ah_.b_nm_s_rad[j] = o.b_nm_s_rad;
+        ah_.tau_v_measured_nm[j] = o.tau_v_nm;
+        ah_.seal_friction_nm[j] = o.f_c_nm;
+        ah_.seal_friction_se_nm[j] = o.f_c_se_nm;
+        ah_.residual_rms_nm[j] = o.residual_rms_nm;
+        ah_.samples[j] = o.samples;
     }
     return ah_;
 }
@@ -191,12 +160,12 @@ void Messages::status_bus(const StatusFacts& f) noexcept
     const state::BusMonitor& bus = *f.bus;
     const auto& c = bus.counts();
     for (int i = 0; i < state::kNumIds; ++i) {
-        sta_.ok[i] = c[size_t(i)].ok;
-        sta_.ok_some_lost[i] = c[size_t(i)].ok_some_lost;
-        sta_.lost[i] = c[size_t(i)].lost;
-        sta_.repeated[i] = c[size_t(i)].repeated;
-        sta_.wrong_crc[i] = c[size_t(i)].wrong_crc;
-        sta_.invalid[i] = c[size_t(i)].invalid;
+        st_.frames_ok[i] = c[size_t(i)].ok;
+        st_.frames_ok_some_lost[i] = c[size_t(i)].ok_some_lost;
+        st_.frames_lost[i] = c[size_t(i)].lost;
+        st_.frames_repeated[i] = c[size_t(i)].repeated;
+        st_.frames_wrong_crc[i] = c[size_t(i)].wrong_crc;
+        st_.frames_invalid[i] = c[size_t(i)].invalid;
     }
     st_.frames_total = bus.frames_total();
     st_.frames_unknown_id = bus.frames_unknown_id();
@@ -209,10 +178,10 @@ void Messages::status_bus(const StatusFacts& f) noexcept
     st_.timestamp_faults = f.source->timestamp_faults;
     st_.clock_steps = f.source->clock_steps;
     for (int n = 0; n < state::kNumNodes; ++n) {
-        sta_.nmt[n] = bus.node_nmt_state(n);
-        sta_.lost_flag[n] = bus.node_lost(n, f.utime_us);
-        sta_.awaited[n] = !bus.node_heard(n);
-        sta_.heartbeat_age_s[n] = bus.heartbeat_age_s(n, f.utime_us);
+        st_.node_nmt_state[n] = bus.node_nmt_state(n);
+        st_.node_lost[n] = bus.node_lost(n, f.utime_us);
+        st_.node_awaited[n] = !bus.node_heard(n);
+        st_.node_heartbeat_age_s[n] = bus.heartbeat_age_s(n, f.utime_us);
     }
 }
 

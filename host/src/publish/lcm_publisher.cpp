@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "dexmon/publish/message_arrays.hpp"
 #include "dexmon/publish/udpm_filter.hpp"
 #include "dexmon/util/clock.hpp"
 #include "dexmon/util/signals.hpp"
@@ -207,21 +208,6 @@ void LcmPublisher::wake()
 }
 
 namespace {
-// The variable-length members of the two per-set messages (lcm-gen C structs point at their
-// arrays): f(pointer, element count) for each, in the struct's order.
-template <class F> void each_array(dexmon_joint_state_t& m, F f)
-{
-    const int n = m.num_joints;
-    f(m.q_rad, n), f(m.qd_rad_s, n), f(m.qdd_rad_s2, n), f(m.motor_current_a, n);
-    f(m.motor_speed_rad_s, n), f(m.winding_temp_c, n), f(m.flags, n), f(m.valid, n);
-}
-template <class F> void each_array(dexmon_dexterity_t& m, F f)
-{
-    const int n = m.num_joints;
-    f(m.oil, int(std::strlen(m.oil)) + 1);
-    f(m.tau_v_nm, n), f(m.tau_vref_nm, n), f(m.qd_lim_rad_s, n), f(m.tau_mod_nm, n), f(m.tau_mod_dry_nm, n);
-}
-constexpr size_t pad8(size_t n) { return (n + 7) & ~size_t(7); }
 
 // A record: trigger_rx_us (int64), then the encoded message (STATUS, ALARM: rare) or, for the
 // per-set messages, a flat copy: the struct with its arrays after it and pointing at them

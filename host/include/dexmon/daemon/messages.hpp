@@ -13,6 +13,7 @@
 #include "dexmon/daemon/health.hpp"
 #include "dexmon/daemon/validity.hpp"
 #include "dexmon/dexterity/evaluator.hpp"
+#include "dexmon/publish/message_arrays.hpp"
 #include "dexmon/publish/sink.hpp"
 #include "dexmon/state/bus_monitor.hpp"
 #include "dexmon/state/sample_sets.hpp"
@@ -80,7 +81,7 @@ public:
 private:
     void status_bus(const StatusFacts& f) noexcept;
     void status_operations(const StatusFacts& f) noexcept;
-    // The constructor's part per message: point each array field at this object's storage.
+    // The constructor's part per message: its counts, and its arrays in this object's storage.
     void wire_joint_state_and_dexterity();
     void wire_status();
     void wire_actuator();
@@ -90,27 +91,11 @@ private:
     dexmon_monitor_status_t st_{};
     dexmon_alarm_t al_{};
     dexmon_actuator_health_t ah_{};
-    struct JsArrays {
-        double q[kJoints], qd[kJoints], qdd[kJoints], cur[kJoints], spd[kJoints], temp[kJoints];
-        int16_t flags[kJoints];
-        int8_t valid[kJoints];
-    } jsa_{};
-    struct DexArrays {
-        double tau_v[kJoints], tau_vref[kJoints], qd_lim[kJoints], tau_mod[kJoints], tau_mod_dry[kJoints];
-    } dxa_{};
-    struct AhArrays {
-        int8_t identified[kJoints], friction_identified[kJoints];
-        double k[kJoints], k_se[kJoints], b[kJoints], tau_v[kJoints], f_c[kJoints], f_c_se[kJoints], rms[kJoints];
-        int64_t samples[kJoints];
-    } aha_{};
-    struct StArrays {
-        int16_t can_id[state::kNumIds];
-        int64_t ok[state::kNumIds], ok_some_lost[state::kNumIds], lost[state::kNumIds], repeated[state::kNumIds],
-            wrong_crc[state::kNumIds], invalid[state::kNumIds];
-        int8_t node_id[state::kNumNodes], nmt[state::kNumNodes];
-        int8_t lost_flag[state::kNumNodes], awaited[state::kNumNodes];
-        double heartbeat_age_s[state::kNumNodes];
-    } sta_{};
+    // Storage of the messages' arrays (publish/message_arrays.hpp wires them into it).
+    std::array<uint64_t, 8 * kJoints> js_store_{};
+    std::array<uint64_t, 5 * kJoints> dex_store_{};
+    std::array<uint64_t, 10 * kJoints> ah_store_{};
+    std::array<uint64_t, 7 * state::kNumIds + 5 * state::kNumNodes> st_store_{};
     char journal_error_[256] = {};
     char oil_[64] = {};
     char source_[256] = {};
