@@ -27,13 +27,15 @@ namespace {
 using dexmon::can::Frame;
 using dexmon::can::LineKind;
 
-// candump_log.hpp: `(SEC.FRAC) IFACE ID#HEX`, SEC 1..12 digits, FRAC 1..9, IFACE 1..15
-// non-blank chars, ID 3 or 8 hex digits, HEX an even number of digits up to 16; blanks
-// around the line are allowed.
+// candump_line.hpp's grammar: `(SEC.FRAC) IFACE ID#DATA[_RAW] [DIR]`, SEC 1..12 digits, FRAC
+// 1..9, IFACE 1..64 non-blank chars, blanks between the fields spaces or tabs, around the line
+// any; ID 3..8 hex digits, DATA up to 8 byte pairs, RAW a raw DLC after 8 of them. The values
+// the regex leaves open are checked where it is matched.
 const std::regex& line_regex()
 {
-    static const std::regex re("^[ \\t\\r\\n]*\\(([0-9]{1,12})\\.([0-9]{1,9})\\) +[^ \\t\\r\\n]{1,15} +"
-                               "([0-9A-Fa-f]{3}|[0-9A-Fa-f]{8})#((?:[0-9A-Fa-f]{2}){0,8})[ \\t\\r\\n]*$",
+    static const std::regex re("^[ \\t\\r\\n]*\\(([0-9]{1,12})\\.([0-9]{1,9})\\)[ \\t]+[^ \\t\\r\\n]{1,64}[ \\t]+"
+                               "([0-9A-Fa-f]{3,8})#((?:[0-9A-Fa-f]{2}){0,8})(_[0-9A-Fa-f])?"
+                               "(?:[ \\t]+[RTrt])?[ \\t\\r\\n]*$",
                                std::regex::ECMAScript | std::regex::optimize);
     return re;
 }
@@ -41,6 +43,11 @@ const std::regex& line_regex()
 bool all_blank(std::string_view s)
 {
     return std::all_of(s.begin(), s.end(), [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; });
+}
+bool dropcount(std::string_view s)
+{
+    const size_t i = s.find_first_not_of(" \t\r\n");
+    return i != std::string_view::npos && s.substr(i, 10) == "DROPCOUNT:";
 }
 
 bool same(const Frame& a, const Frame& b, bool stamps = true)
@@ -63,32 +70,32 @@ LineKind check_line(std::string_view line, Frame& f)
         FUZZ_CHECK(k == LineKind::MALFORMED, "a line of %zu chars is not MALFORMED", line.size());
         return k;
     }
-    if (all_blank(line)) {
-        FUZZ_CHECK(k == LineKind::IGNORED, "a blank line of %zu chars gave %d", line.size(), int(k));
+    if (all_blank(line) || dropcount(line)) {
+        FUZZ_CHECK(k == LineKind::IGNORED, "a blank or DROPCOUNT line of %zu chars gave %d", line.size(), int(k));
         return k;
     }
-    FUZZ_CHECK(k != LineKind::IGNORED, "a non-blank line is IGNORED");
+    FUZZ_CHECK(k != LineKind::IGNORED, "a line neither blank nor DROPCOUNT is IGNORED");
 
     const std::string s(line);
     std::smatch m;
     bool want = std::regex_match(s, m, line_regex());
     Frame r;
-    bool undecided = false; // 8-digit ids with bit 30/31 set: the header leaves them open
     if (want) {
         const std::string id_s = m[3].str(), hex = m[4].str();
         const uint32_t id = uint32_t(std::stoul(id_s, nullptr, 16));
         if (id_s.size() == 3) {
             want = id <= 0x7FF;
             r.id = id;
-        } else if (id & 0xC0000000u) {
-            undecided = true;
-        } else if (id & 0x20000000u) {
+        } else if (id_s.size() == 8 && (id & 0xC0000000u)) {
+            want = false;
+        } else if (id_s.size() == 8 && (id & 0x20000000u)) {
             r.is_error = true;
             r.id = id & 0x1FFFFFFFu;
         } else {
             r.is_extended = true;
             r.id = id;
         }
+        if (m[5].matched) want = want && hex.size() == 16 && std::stoul(m[5].str().substr(1), nullptr, 16) >= 9;
         r.dlc = uint8_t(hex.size() / 2);
         for (size_t b = 0; b < r.dlc; ++b) r.data[b] = uint8_t(std::stoul(hex.substr(2 * b, 2), nullptr, 16));
         const std::string frac = m[2].str();
@@ -96,7 +103,6 @@ LineKind check_line(std::string_view line, Frame& f)
         for (size_t i = 0; i < 6; ++i) us = us * 10 + (i < frac.size() ? frac[i] - '0' : 0);
         r.rx_us = std::stoll(m[1].str()) * 1000000 + us;
     }
-    if (undecided) return k;
     FUZZ_CHECK((k == LineKind::FRAME) == want, "parser says %s, the grammar %s: '%.*s'",
                k == LineKind::FRAME ? "FRAME" : "MALFORMED", want ? "FRAME" : "MALFORMED", int(line.size()),
                line.data());

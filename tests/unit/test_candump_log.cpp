@@ -35,6 +35,9 @@ struct LineCase {
     bool is_extended;
 };
 
+const std::string kIface64(64, 'i');
+const std::string kLine64 = "(1.5) " + kIface64 + " 123#00", kLine65 = "(1.5) " + kIface64 + "j 123#00";
+
 const LineCase kLines[] = {
     {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1702460000123456,
      false, false},
@@ -48,6 +51,31 @@ const LineCase kLines[] = {
     {"(1702460000.100000) can0 20000004#0010000000000000", LineKind::FRAME, CAN_ERR_CRTL, 8, "0010000000000000",
      1702460000100000, true, false},
     {"(1702460000.100000) can0 12345678#00", LineKind::FRAME, 0x12345678, 1, "00", 1702460000100000, false, true},
+    // python-can's shapes: the direction, 29-bit ids of 4..7 digits, its error frames
+    {"(2459565876.494607) can4368 4444444#5566778899AABBCC R", LineKind::FRAME, 0x4444444, 8, "5566778899AABBCC",
+     2459565876494607, false, true},
+    {"(3.098426) can0 18EBFF00#01A00FA6603BD140 T", LineKind::FRAME, 0x18EBFF00, 8, "01A00FA6603BD140", 3098426, false,
+     true},
+    {"(1.5) can0 1810#00", LineKind::FRAME, 0x1810, 1, "00", 1500000, false, true},
+    {"(1.5) can0 0181#00", LineKind::FRAME, 0x181, 1, "00", 1500000, false, true},
+    {"(1.5) can0 FFFFFFF#", LineKind::FRAME, 0xFFFFFFF, 0, "", 1500000, false, true},
+    {"(1702460000.123456) can0 080#02 R", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false},
+    {"(1702460000.123456) can0 080#02 t", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false},
+    {"(1702460000.123456) can0 080#02 \t T \r", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false},
+    {"(1.5) can0 7FF# R", LineKind::FRAME, 0x7FF, 0, "", 1500000, false, false},
+    {"(2.501000) can0 20000080#", LineKind::FRAME, CAN_ERR_BUSERROR, 0, "", 2501000, true, false},
+    {"(1594172461.968006) vcan0 20000080#0000000000000000 R", LineKind::FRAME, CAN_ERR_BUSERROR, 8, "0000000000000000",
+     1594172461968006, true, false},
+    // can-utils' raw DLC after 8 bytes, padded interfaces, tabs (python-can and canplayer split
+    // at any blank), candump's DROPCOUNT notes
+    {"(1.5) can0 181#A0B1C2D3E4F5A607_9", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1500000, false, false},
+    {"(1.5) can0 181#A0B1C2D3E4F5A607_f R", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1500000, false, false},
+    {"(1702460000.123456)   vcan0 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false},
+    {"(1702460000.123456)\tcan0\t080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false},
+    {"(1702460000.123456) averyveryverylongiface 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false,
+     false},
+    {kLine64.c_str(), LineKind::FRAME, 0x123, 1, "00", 1500000, false, false},
+    {"DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)", LineKind::IGNORED, 0, 0, "", 0, false, false},
     {"", LineKind::IGNORED, 0, 0, "", 0, false, false},
     {"   \t\r\n", LineKind::IGNORED, 0, 0, "", 0, false, false},
     // malformed
@@ -64,19 +92,31 @@ const LineCase kLines[] = {
     {"(1702460000.1234567890) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456)can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) averyveryverylongiface 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 181#00G0040039302300", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 181#000004003930239A11", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 181##100000400393023C9", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 181#R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 181#R8", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 181#0011_9", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 1810#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607_8", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607_", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 00123#80:00:00000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {kLine65.c_str(), LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 12#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 123456789#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 #00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 080#02 X", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 080#02 RT", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 080#02R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 080#02 R R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5) can0 080#02\rR", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1.5)\rcan0 080#02", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"x DROPCOUNT: dropped 1 CAN frame on 'can0' socket (total drops 1)", LineKind::MALFORMED, 0, 0, "", 0, false,
+     false},
     {"(1702460000.123456) can0 81#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 800#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 G80#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 080#02 extra", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 080#02 R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
     {"(1702460000.123456) can0 C0000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
 };
 
@@ -124,10 +164,13 @@ void test_candump_log_fast_path_equals_general(void** state)
     for (const char* l :
          {"(1765000129.636300) can0 182#55550100FBFF22D3", "(0000000000.000000) c 000#",
           "(9999999999.999999) vcan0 7FF#0102030405060708", "(1702460000.000100) abcdefghijklmno 1ab#cd",
-          "(1702460000.000100) can0 800#00", "(1702460000.000100) can0 181#0011223344556677889"})
+          "(1702460000.000100) can0 800#00", "(1702460000.000100) can0 181#0011223344556677889",
+          "(1765000000.000081) can0 1C0AF001#00", "(1765000000.000081) can0 1C0AF001#0011223344556677 T",
+          "(1765000000.000081) can0 20000080#00 R", "(1765000000.000081) can0 181#0011223344556677 R",
+          "(1765000000.000081) can0 181# R", "(1765000000.000081) can0 181#R R"})
         base.push_back(l);
-    const char subst[] = {' ', '\t', '\r', '\n', '#', '.', '(', ')', '_', '0',
-                          '7', '9',  'a',  'F',  'g', 'R', 'r', 'x', '\0'};
+    const char subst[] = {' ', '\t', '\r', '\n', '#', '.', '(', ')', '_', ':', '0',
+                          '7', '9',  'a',  'F',  'g', 'R', 'r', 'T', 'x', '\0'};
     std::vector<std::string> lines = base;
     for (const std::string& b : base) {
         for (size_t i = 0; i <= b.size(); ++i) {
@@ -165,10 +208,10 @@ void test_candump_log_oversized_line(void** state)
         int(LineKind::MALFORMED));
 }
 
-// The file tests/data/bad_logs/mixed.log (and its .gz) holds 4 frames, 1 blank line and 14
-// malformed lines (truncated, garbage, oversized, bad hex, 9 bytes, FD, 2 RTR, odd hex,
-// 4-digit id, id > 0x7FF, trailing text, no interface, binary bytes with a NUL); the last
-// line has no newline.
+// The file tests/data/bad_logs/mixed.log (and its .gz) holds 5 frames (one a 29-bit id of 4
+// digits), 1 blank line and 13 malformed lines (truncated, garbage, oversized, bad hex, 9
+// bytes, FD, 2 RTR, odd hex, id > 0x7FF, trailing text, no interface, binary bytes with a
+// NUL); the last line has no newline.
 void check_mixed(const char* path)
 {
     dexmon::can::ReplayOptions opt;
@@ -184,17 +227,18 @@ void check_mixed(const char* path)
         if (n && src->stats().at_end) assert_true(src->now_us() >= buf[n - 1].rx_us);  // then the wall clock runs on
     }
     assert_true(src->stats().at_end);
-    assert_int_equal(got.size(), 4);
-    assert_int_equal(src->stats().frames_read, 4);
-    assert_int_equal(src->stats().malformed_lines, 14);
-    const uint32_t ids[4] = {0x080, 0x181, CAN_ERR_BUSOFF, 0x080};
-    const int64_t ts[4] = {1702460000000000, 1702460000000150, 1702460000013000, 1702460000016000};
-    for (size_t i = 0; i < 4; ++i) {
+    assert_int_equal(got.size(), 5);
+    assert_int_equal(src->stats().frames_read, 5);
+    assert_int_equal(src->stats().malformed_lines, 13);
+    const uint32_t ids[5] = {0x080, 0x181, 0x1810, CAN_ERR_BUSOFF, 0x080};
+    const int64_t ts[5] = {1702460000000000, 1702460000000150, 1702460000010000, 1702460000013000, 1702460000016000};
+    for (size_t i = 0; i < 5; ++i) {
         assert_int_equal(got[i].id, ids[i]);
         assert_true(got[i].rx_us == ts[i]);
+        assert_int_equal(got[i].is_extended, i == 2);
+        assert_int_equal(got[i].is_error, i == 3);
     }
-    assert_true(got[2].is_error);
-    assert_int_equal(got[3].data[0], 4);
+    assert_int_equal(got[4].data[0], 4);
 }
 
 void test_candump_log_bad_log_counts(void** state)

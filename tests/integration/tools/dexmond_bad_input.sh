@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # dexmond on bad input, never a crash: replay logs with truncated, garbage and oversized
 # lines (tests/data/bad_logs/mixed.log, a gzip cut in the middle, random bytes, a 1 MiB
-# line) are read as far as they go with every bad line counted (STATUS malformed_lines against
-# this script's own count with the candump -l grammar of can-utils' lib.c: 3 or 8 hex
-# digits, '#', 0..8 byte pairs; remote frames are not data) and exit 0, the cut gzip 1 (it
-# could not be read to its end: tests/py/test_replay_exit_status.py); a missing log and
-# YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
+# line) are read as far as they go with every bad line counted (STATUS malformed_lines and
+# frames_total against this script's own count with the grammar of
+# host/include/dexmon/can/candump_line.hpp as an extended regular expression) and exit 0,
+# the cut gzip 1 (it could not be read to its end: tests/py/test_replay_exit_status.py); a
+# missing log and YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
 # has all) exit 2 with one message naming the file, the line marked "# BAD" and the field;
 # SIGHUP with a bad YAML keeps the old configuration and the daemon running; a good one with
 # another channel prefix moves the messages there from the reload on.
@@ -34,7 +34,16 @@ tail -c 65536 "$DXM_ROOT/tests/data/tank_synthetic.log.gz" > "$T/garbage.log"  #
   printf '(1765000000.600000) can0 181#'; head -c 1048576 /dev/zero | tr '\0' 'A'; echo
   tail -n 2000 "$T/good4k.log"
 } > "$T/oversized.log"
-frame_re='^\([0-9]+\.[0-9]{6}\) [^ ]+ ([0-7][0-9A-Fa-f]{2}|[0-9A-Fa-f]{8})#([0-9A-Fa-f]{2}){0,8}$'
+# The grammar: blanks around a line (b) and between its fields (w), the stamp, the interface,
+# an id (3 digits <= 7FF, 4..7, 8 below 40000000) with data of 0..8 bytes (a raw DLC after 8),
+# a direction.
+b=$' \t\r'
+w=$' \t'
+h='[0-9A-Fa-f]'
+id="[0-7]$h{2}|$h{4,7}|[0-3]$h{7}"
+body="($h{2}){0,7}|($h{2}){8}(_[9A-Fa-f])?"
+frame_re="^[$b]*\\([0-9]{1,12}\\.[0-9]{1,9}\\)[$w]+[^$b]{1,64}[$w]+($id)#($body)([$w]+[RTrt])?[$b]*\$"
+ignored_re="^[$b]*\$|^[$b]*DROPCOUNT:"
 
 bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/bad.lcmlog" > "$T/logger.out" 2>&1
 logger=$BG_PID
@@ -53,7 +62,7 @@ for f in mixed.log truncated.log.gz garbage.log oversized.log; do
   tap_is "$f: dexmond reads it as far as it goes and exits $want" "$rc" "$want"
   text() { case $f in *.gz) zcat -q "$path" 2> /dev/null || true ;; *) cat "$path" ;; esac; }
   good=$(text | LC_ALL=C grep -acE "$frame_re" || true)
-  badn=$(text | LC_ALL=C grep -acvE "$frame_re|^$" || true)  # a cut last line counts too
+  badn=$(text | LC_ALL=C grep -acvE "$frame_re|$ignored_re" || true)  # a cut last line counts too
   echo "# $f: $good frame lines, $badn other lines; dexmond: $(grep -o 'end of log.*' "$T/$f.err" || echo '-')"
   ((${#checks[@]} == 0)) || checks+=(::)
   checks+=(status --name "$f" --log "$T/bad.lcmlog" --source "replay:$path" --malformed "$badn" --frames "$good")
