@@ -25,20 +25,26 @@
 namespace {
 
 using dexmon::can::Frame;
+using dexmon::can::FrameFormat;
 using dexmon::can::LineKind;
 
-// candump_line.hpp's grammar: `(SEC.FRAC) IFACE ID#DATA[_RAW] [DIR]`, SEC 1..12 digits, FRAC
-// 1..9, IFACE 1..64 non-blank chars, blanks between the fields spaces or tabs, around the line
-// any; ID 3..8 hex digits, DATA up to 8 byte pairs, RAW a raw DLC after 8 of them. The values
-// the regex leaves open are checked where it is matched.
+// candump_line.hpp's grammar: `(SEC.FRAC) IFACE FRAME [DIR]`, SEC 1..12 digits, FRAC 1..9,
+// IFACE 1..64 non-blank chars, blanks between the fields spaces or tabs, around the line any;
+// FRAME an ID of 3..8 hex digits with a body (data, `R[LEN][_RAW]`, `#FLAGS DATA`) or a CAN XL
+// `VVPPP#FF:SS:AAAAAAAA#DATA`. The counts and values the regex leaves open are check_frame's.
 const std::regex& line_regex()
 {
-    static const std::regex re("^[ \\t\\r\\n]*\\(([0-9]{1,12})\\.([0-9]{1,9})\\)[ \\t]+[^ \\t\\r\\n]{1,64}[ \\t]+"
-                               "([0-9A-Fa-f]{3,8})#((?:[0-9A-Fa-f]{2}){0,8})(_[0-9A-Fa-f])?"
-                               "(?:[ \\t]+[RTrt])?[ \\t\\r\\n]*$",
-                               std::regex::ECMAScript | std::regex::optimize);
+    static const std::regex re(
+        "^[ \\t\\r\\n]*\\(([0-9]{1,12})\\.([0-9]{1,9})\\)[ \\t]+[^ \\t\\r\\n]{1,64}[ \\t]+"
+        "(?:([0-9A-Fa-f]{3,8})#(?:((?:[0-9A-Fa-f]{2})*)(_[0-9A-Fa-f])?|([Rr])([0-9])?(_[0-9A-Fa-f])?"
+        "|#([0-9A-Fa-f])((?:[0-9A-Fa-f]{2})*))"
+        "|[0-9A-Fa-f]{2}([0-9A-Fa-f]{3})#[0-9A-Fa-f]{2}:[0-9A-Fa-f]{2}:[0-9A-Fa-f]{8}#((?:[0-9A-Fa-f]{2})*))"
+        "(?:[ \\t]+[RTrt])?[ \\t\\r\\n]*$",
+        std::regex::ECMAScript | std::regex::optimize);
     return re;
 }
+// The groups of line_regex.
+enum { kSec = 1, kFrac, kId, kData, kRaw, kRemote, kLen, kRemoteRaw, kFdFlags, kFdData, kXlPrio, kXlData };
 
 bool all_blank(std::string_view s)
 {
@@ -53,7 +59,78 @@ bool dropcount(std::string_view s)
 bool same(const Frame& a, const Frame& b, bool stamps = true)
 {
     return a.id == b.id && a.dlc == b.dlc && std::memcmp(a.data, b.data, 8) == 0 && a.is_error == b.is_error &&
-           a.is_extended == b.is_extended && (!stamps || a.rx_us == b.rx_us);
+           a.is_extended == b.is_extended && a.format == b.format && (!stamps || a.rx_us == b.rx_us);
+}
+
+unsigned hex_digit(char c) { return unsigned(std::stoul(std::string(1, c), nullptr, 16)); }
+
+// Data bytes from hex into r (the first 8, dlc = their number); false if more than max.
+bool take_data(const std::string& hex, size_t max, Frame& r)
+{
+    const size_t n = hex.size() / 2;
+    r.dlc = uint8_t(std::min<size_t>(n, 8));
+    for (size_t b = 0; b < r.dlc; ++b) r.data[b] = uint8_t(std::stoul(hex.substr(2 * b, 2), nullptr, 16));
+    return n <= max;
+}
+
+// The frame the grammar makes of a line the regex matched; false if a count or value is out.
+bool grammar_frame(const std::smatch& m, Frame& r)
+{
+    const std::string frac = m[kFrac].str();
+    int64_t us = 0;
+    for (size_t i = 0; i < 6; ++i) us = us * 10 + (i < frac.size() ? frac[i] - '0' : 0);
+    r.rx_us = std::stoll(m[kSec].str()) * 1000000 + us;
+    if (m[kXlPrio].matched) {
+        r.id = uint32_t(std::stoul(m[kXlPrio].str(), nullptr, 16));
+        r.format = FrameFormat::XL;
+        return r.id <= 0x7FF && take_data(m[kXlData].str(), 2048, r);
+    }
+    const std::string id_s = m[kId].str();
+    const uint32_t id = uint32_t(std::stoul(id_s, nullptr, 16));
+    if (id_s.size() == 3 && id > 0x7FF) return false;
+    if (id_s.size() == 8 && (id & 0xC0000000u)) return false;
+    r.is_error = id_s.size() == 8 && (id & 0x20000000u);
+    r.is_extended = id_s.size() > 3 && !r.is_error;
+    r.id = id & 0x1FFFFFFFu;
+    if (m[kRemote].matched) {
+        r.format = FrameFormat::REMOTE;
+        const unsigned len = m[kLen].matched ? hex_digit(m[kLen].str()[0]) : 0;
+        r.dlc = uint8_t(len);
+        return len <= 8 && (!m[kRemoteRaw].matched || (len == 8 && hex_digit(m[kRemoteRaw].str()[1]) >= 9));
+    }
+    if (m[kFdFlags].matched) {
+        r.format = FrameFormat::FD;
+        return take_data(m[kFdData].str(), 64, r);
+    }
+    return take_data(m[kData].str(), 8, r) &&
+           (!m[kRaw].matched || (r.dlc == 8 && m[kData].length() == 16 && hex_digit(m[kRaw].str()[1]) >= 9));
+}
+
+// The canonical line of a frame (candump -l's, XL with a zero VCID, SDT, AF), back through the
+// parser: the same frame.
+void check_round_trip(const Frame& f)
+{
+    char buf[96];
+    int n = std::snprintf(buf, sizeof buf, "(%lld.%06lld) can0 ", (long long)(f.rx_us / 1000000),
+                          (long long)(f.rx_us % 1000000));
+    if (f.format == FrameFormat::XL)
+        n += std::snprintf(buf + n, sizeof buf - size_t(n), "00%03X#80:00:00000000#", f.id);
+    else if (f.is_error)
+        n += std::snprintf(buf + n, sizeof buf - size_t(n), "%08X#", f.id | 0x20000000u);
+    else if (f.is_extended)
+        n += std::snprintf(buf + n, sizeof buf - size_t(n), "%08X#", f.id);
+    else
+        n += std::snprintf(buf + n, sizeof buf - size_t(n), "%03X#", f.id);
+    if (f.format == FrameFormat::REMOTE) {
+        n += std::snprintf(buf + n, sizeof buf - size_t(n), "R%u", unsigned(f.dlc));
+    } else {
+        if (f.format == FrameFormat::FD) n += std::snprintf(buf + n, sizeof buf - size_t(n), "#0");
+        for (size_t b = 0; b < f.dlc; ++b) n += std::snprintf(buf + n, sizeof buf - size_t(n), "%02X", f.data[b]);
+    }
+    Frame back;
+    FUZZ_CHECK(dexmon::can::parse_candump_line(std::string_view(buf, size_t(n)), back) == LineKind::FRAME &&
+                   same(back, f),
+               "format -> parse changed the frame: '%s'", buf);
 }
 
 // One line: the parser against the regex reading and the format -> parse round trip.
@@ -78,60 +155,27 @@ LineKind check_line(std::string_view line, Frame& f)
 
     const std::string s(line);
     std::smatch m;
-    bool want = std::regex_match(s, m, line_regex());
     Frame r;
-    if (want) {
-        const std::string id_s = m[3].str(), hex = m[4].str();
-        const uint32_t id = uint32_t(std::stoul(id_s, nullptr, 16));
-        if (id_s.size() == 3) {
-            want = id <= 0x7FF;
-            r.id = id;
-        } else if (id_s.size() == 8 && (id & 0xC0000000u)) {
-            want = false;
-        } else if (id_s.size() == 8 && (id & 0x20000000u)) {
-            r.is_error = true;
-            r.id = id & 0x1FFFFFFFu;
-        } else {
-            r.is_extended = true;
-            r.id = id;
-        }
-        if (m[5].matched) want = want && hex.size() == 16 && std::stoul(m[5].str().substr(1), nullptr, 16) >= 9;
-        r.dlc = uint8_t(hex.size() / 2);
-        for (size_t b = 0; b < r.dlc; ++b) r.data[b] = uint8_t(std::stoul(hex.substr(2 * b, 2), nullptr, 16));
-        const std::string frac = m[2].str();
-        int64_t us = 0;
-        for (size_t i = 0; i < 6; ++i) us = us * 10 + (i < frac.size() ? frac[i] - '0' : 0);
-        r.rx_us = std::stoll(m[1].str()) * 1000000 + us;
-    }
+    const bool want = std::regex_match(s, m, line_regex()) && grammar_frame(m, r);
     FUZZ_CHECK((k == LineKind::FRAME) == want, "parser says %s, the grammar %s: '%.*s'",
                k == LineKind::FRAME ? "FRAME" : "MALFORMED", want ? "FRAME" : "MALFORMED", int(line.size()),
                line.data());
     if (k != LineKind::FRAME) return k;
     // More than 6 fraction digits: truncated or rounded to the microsecond, either is fine.
-    const bool long_frac = m[2].length() > 6;
+    const bool long_frac = m[kFrac].length() > 6;
     Frame g = f;
     if (long_frac && g.rx_us == r.rx_us + 1) g.rx_us = r.rx_us;
-    FUZZ_CHECK(same(g, r), "'%.*s': id 0x%X dlc %u rx_us %lld err %d ext %d, grammar id 0x%X dlc %u rx_us %lld",
-               int(line.size()), line.data(), f.id, f.dlc, (long long)f.rx_us, f.is_error, f.is_extended, r.id, r.dlc,
-               (long long)r.rx_us);
+    FUZZ_CHECK(same(g, r),
+               "'%.*s': id 0x%X dlc %u rx_us %lld err %d ext %d format %d, grammar id 0x%X dlc %u rx_us %lld "
+               "format %d",
+               int(line.size()), line.data(), f.id, f.dlc, (long long)f.rx_us, f.is_error, f.is_extended, int(f.format),
+               r.id, r.dlc, (long long)r.rx_us, int(r.format));
     FUZZ_CHECK(f.dlc <= 8, "dlc %u", f.dlc);
-    for (size_t b = f.dlc; b < 8; ++b) FUZZ_CHECK(f.data[b] == 0, "data[%zu] past the dlc is %u", b, f.data[b]);
-
-    // Round trip through the canonical candump -l form.
-    char buf[96];
-    int n = std::snprintf(buf, sizeof buf, "(%lld.%06lld) can0 ", (long long)(f.rx_us / 1000000),
-                          (long long)(f.rx_us % 1000000));
-    if (f.is_error)
-        n += std::snprintf(buf + n, sizeof buf - size_t(n), "%08X#", f.id | 0x20000000u);
-    else if (f.is_extended)
-        n += std::snprintf(buf + n, sizeof buf - size_t(n), "%08X#", f.id);
+    if (f.format != FrameFormat::REMOTE)
+        for (size_t b = f.dlc; b < 8; ++b) FUZZ_CHECK(f.data[b] == 0, "data[%zu] past the dlc is %u", b, f.data[b]);
     else
-        n += std::snprintf(buf + n, sizeof buf - size_t(n), "%03X#", f.id);
-    for (size_t b = 0; b < f.dlc; ++b) n += std::snprintf(buf + n, sizeof buf - size_t(n), "%02X", f.data[b]);
-    Frame back;
-    FUZZ_CHECK(dexmon::can::parse_candump_line(std::string_view(buf, size_t(n)), back) == LineKind::FRAME &&
-                   same(back, f),
-               "format -> parse changed the frame: '%s'", buf);
+        for (size_t b = 0; b < 8; ++b) FUZZ_CHECK(f.data[b] == 0, "a remote frame's data[%zu] is %u", b, f.data[b]);
+    check_round_trip(f);
     return k;
 }
 

@@ -3,7 +3,8 @@
 
 frames:  slices of tests/data/faults.log.gz (around each injected CRC / drop / repeat fault)
          and the worked examples of dxm_frames.h / dxm_e2e.h, as fuzz_frames.cpp records
-candump: the header example lines, tests/data/bad_logs/mixed.log(.gz), log slices
+candump: the header example lines, python-can's and can-utils' other shapes, lines at the length
+         limits, tests/data/bad_logs/mixed.log(.gz), log slices
 config:  host/config/deepsea_arm.yaml and a few edits of it (accepted and rejected ones)
 urdf:    host/config/deepsea_arm.urdf and a few edits of it
 command: signed alarm_command_t encodings of each action (needs build/lcm/python: run make first)
@@ -101,6 +102,17 @@ def frames_and_candump():
           "(1702460000.123456) can0 20000040#0000000000000000\n(1.5) vcan0 7FF#\n"
           "(1702460000.123456789) can0 12345678#0011223344556677\r\n  \t\n"
           "(1.5) vcan0 123##0\n(1.5) vcan0 123#R\n(1.5) vcan0 123#_1\n(1.5) vcan0 800#\n")
+    # python-can's and can-utils' other shapes (candump_line.hpp), and lines at the limits
+    write("candump", "foreign_shapes.log", "\n".join([
+        "(2459565876.494607) can4368 4444444#5566778899AABBCC R", "(2.510001) can1 100#R T",
+        "(1.5) can0 100#R8_9", "(30.005021) can0 300##111C2030405060708 R", "(30.806898) can4 20000080##0",
+        "(2.501000) can0 20000080#", "(1.5) can0 181#A0B1C2D3E4F5A607_F", "(1.5)\tcan0\t080#01",
+        "(1.5)   vcan0 42123#80:05:0000ABCD#11223344",
+        "DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)",
+        "(1765000000.000081) can0 1C0AF001#0011223344556677 T"]) + "\n")
+    write("candump", "long_lines.log",
+          "(1.5) can0 00123#80:00:00000000#" + "00" * 2048 + "\n(1.5) can0 4444444##3" + "AB" * 64 +
+          " R\n(1.5) can0 181#" + "0" * 4400 + "\n")
     write("candump", "mixed.log", read("tests/data/bad_logs/mixed.log"))
     write("candump", "mixed.log.gz", read("tests/data/bad_logs/mixed.log.gz"))
 

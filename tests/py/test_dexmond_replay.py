@@ -221,17 +221,17 @@ def test_dexmond_replay_plateaus_match_dexmon_eval(tmp_path):
 
 
 def test_dexmond_replay_bad_log(tmp_path):
-    """Truncated, garbage, oversized, bad-hex, FD, RTR lines: counted, dropped, no crash; the
-    29-bit id of 4 digits among them is a frame, counted as an unknown id."""
+    """Truncated, garbage, too long, bad-hex lines: counted, dropped, no crash; the FD, remote and
+    29-bit frames among them are frames, counted as unknown ids."""
     msgs, err = run_replay(tmp_path, os.path.join(DATA, "bad_logs", "mixed.log.gz"), "--fast")
     st = [m for c, m in msgs if c == "DEXMON_STATUS"][-1]
-    assert st.malformed_lines == 13 and st.frames_total == 5 and st.bus_errors == 1 and st.frames_unknown_id == 1
+    assert st.malformed_lines == 10 and st.frames_total == 8 and st.bus_errors == 1 and st.frames_unknown_id == 4
     # the logged bus-off error frame raised CAN_BUS_OFF at its own time; the data frame 3 ms
     # later shows the controller receiving again (ERROR_ACTIVE), the alarm waits its off-delay
     assert st.bus_state == 0
     bus_off = [m for c, m in msgs if c == "DEXMON_ALARM" and m.name == "CAN_BUS_OFF"]
     assert bus_off and bus_off[0].state == 1 and bus_off[0].utime == 1702460000013000
-    assert len(re.findall(r"malformed line dropped", err)) == 13
+    assert len(re.findall(r"malformed line dropped", err)) == 10
 
 
 def test_dexmond_bad_arguments_and_config(tmp_path):

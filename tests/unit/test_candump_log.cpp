@@ -20,6 +20,7 @@ extern "C" {
 #include "dexmon/can/candump_log.hpp"
 
 using dexmon::can::Frame;
+using dexmon::can::FrameFormat;
 using dexmon::can::LineKind;
 
 namespace {
@@ -33,91 +34,140 @@ struct LineCase {
     int64_t rx_us;
     bool is_error;
     bool is_extended;
+    FrameFormat format;
 };
 
+constexpr FrameFormat CL = FrameFormat::CLASSIC, RM = FrameFormat::REMOTE, FD = FrameFormat::FD, XL = FrameFormat::XL;
 const std::string kIface64(64, 'i');
 const std::string kLine64 = "(1.5) " + kIface64 + " 123#00", kLine65 = "(1.5) " + kIface64 + "j 123#00";
+// An FD frame of 64 bytes 00..3F (python-can's test_CanFdMessage.blf) and a CAN XL frame of
+// 2048 bytes, each its first 8 in the frame; one byte more is too many.
+std::string hex_bytes(int n)
+{
+    std::string h;
+    char b[3];
+    for (int i = 0; i < n; ++i) {
+        std::snprintf(b, sizeof b, "%02X", i & 0xFF);
+        h += b;
+    }
+    return h;
+}
+const std::string kFd64 = "(2459565876.494607) can4368 4444444##3" + hex_bytes(64) + " R";
+const std::string kFd65 = "(2459565876.494607) can4368 4444444##3" + hex_bytes(65) + " R";
+const std::string kXl2048 = "(1.5) can0 00123#80:00:00000000#" + hex_bytes(2048);
+const std::string kXl2049 = "(1.5) can0 00123#80:00:00000000#" + hex_bytes(2049);
 
 const LineCase kLines[] = {
     {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1702460000123456,
-     false, false},
-    {"(1702460000.123456) can0 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false},
-    {"(1702460000.000001) vcan0 7FF#", LineKind::FRAME, 0x7FF, 0, "", 1702460000000001, false, false},
-    {"(1.5) vcan0 701#05", LineKind::FRAME, 0x701, 1, "05", 1500000, false, false},
-    {"(0.123456789) x 190#a0860100f811076f", LineKind::FRAME, 0x190, 8, "A0860100F811076F", 123456, false, false},
-    {"  (1702460000.100000) can0 080#0A \r\n", LineKind::FRAME, 0x080, 1, "0A", 1702460000100000, false, false},
+     false, false, CL},
+    {"(1702460000.123456) can0 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false, CL},
+    {"(1702460000.000001) vcan0 7FF#", LineKind::FRAME, 0x7FF, 0, "", 1702460000000001, false, false, CL},
+    {"(1.5) vcan0 701#05", LineKind::FRAME, 0x701, 1, "05", 1500000, false, false, CL},
+    {"(0.123456789) x 190#a0860100f811076f", LineKind::FRAME, 0x190, 8, "A0860100F811076F", 123456, false, false, CL},
+    {"  (1702460000.100000) can0 080#0A \r\n", LineKind::FRAME, 0x080, 1, "0A", 1702460000100000, false, false, CL},
     {"(1702460000.100000) can0 20000040#0000000000000000", LineKind::FRAME, CAN_ERR_BUSOFF, 8, "0000000000000000",
-     1702460000100000, true, false},
+     1702460000100000, true, false, CL},
     {"(1702460000.100000) can0 20000004#0010000000000000", LineKind::FRAME, CAN_ERR_CRTL, 8, "0010000000000000",
-     1702460000100000, true, false},
-    {"(1702460000.100000) can0 12345678#00", LineKind::FRAME, 0x12345678, 1, "00", 1702460000100000, false, true},
-    // python-can's shapes: the direction, 29-bit ids of 4..7 digits, its error frames
+     1702460000100000, true, false, CL},
+    {"(1702460000.100000) can0 12345678#00", LineKind::FRAME, 0x12345678, 1, "00", 1702460000100000, false, true, CL},
+    // python-can's shapes: the direction, 29-bit ids of 4..7 digits, remote frames, FD
     {"(2459565876.494607) can4368 4444444#5566778899AABBCC R", LineKind::FRAME, 0x4444444, 8, "5566778899AABBCC",
-     2459565876494607, false, true},
+     2459565876494607, false, true, CL},
     {"(3.098426) can0 18EBFF00#01A00FA6603BD140 T", LineKind::FRAME, 0x18EBFF00, 8, "01A00FA6603BD140", 3098426, false,
-     true},
-    {"(1.5) can0 1810#00", LineKind::FRAME, 0x1810, 1, "00", 1500000, false, true},
-    {"(1.5) can0 0181#00", LineKind::FRAME, 0x181, 1, "00", 1500000, false, true},
-    {"(1.5) can0 FFFFFFF#", LineKind::FRAME, 0xFFFFFFF, 0, "", 1500000, false, true},
-    {"(1702460000.123456) can0 080#02 R", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false},
-    {"(1702460000.123456) can0 080#02 t", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false},
-    {"(1702460000.123456) can0 080#02 \t T \r", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false},
-    {"(1.5) can0 7FF# R", LineKind::FRAME, 0x7FF, 0, "", 1500000, false, false},
-    {"(2.501000) can0 20000080#", LineKind::FRAME, CAN_ERR_BUSERROR, 0, "", 2501000, true, false},
+     true, CL},
+    {"(1.5) can0 1810#00", LineKind::FRAME, 0x1810, 1, "00", 1500000, false, true, CL},
+    {"(1.5) can0 0181#00", LineKind::FRAME, 0x181, 1, "00", 1500000, false, true, CL},
+    {"(1.5) can0 FFFFFFF#", LineKind::FRAME, 0xFFFFFFF, 0, "", 1500000, false, true, CL},
+    {"(1702460000.123456) can0 080#02 R", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false, CL},
+    {"(1702460000.123456) can0 080#02 t", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false, CL},
+    {"(1702460000.123456) can0 080#02 \t T \r", LineKind::FRAME, 0x080, 1, "02", 1702460000123456, false, false, CL},
+    {"(1.5) can0 7FF# R", LineKind::FRAME, 0x7FF, 0, "", 1500000, false, false, CL},
+    {"(2.510001) can1 100#R T", LineKind::FRAME, 0x100, 0, "", 2510001, false, false, RM},
+    {"(2.510001) can1 100#r", LineKind::FRAME, 0x100, 0, "", 2510001, false, false, RM},
+    {"(1.5) can0 100#R8", LineKind::FRAME, 0x100, 8, "", 1500000, false, false, RM},
+    {"(1.5) can0 100#R0", LineKind::FRAME, 0x100, 0, "", 1500000, false, false, RM},
+    {"(1.5) can0 100#R3 R", LineKind::FRAME, 0x100, 3, "", 1500000, false, false, RM},
+    {"(1.5) can0 100#R8_F", LineKind::FRAME, 0x100, 8, "", 1500000, false, false, RM},
+    {"(30.300981) can2 00050005#R T", LineKind::FRAME, 0x50005, 0, "", 30300981, false, true, RM},
+    {"(30.005021) can0 300##111C2030405060708 R", LineKind::FRAME, 0x300, 8, "11C2030405060708", 30005021, false, false,
+     FD},
+    {"(30.005041) can1 1C4D80A7##212C2030405060708 T", LineKind::FRAME, 0x1C4D80A7, 8, "12C2030405060708", 30005041,
+     false, true, FD},
+    {kFd64.c_str(), LineKind::FRAME, 0x4444444, 8, "0001020304050607", 2459565876494607, false, true, FD},
+    {"(1.5) can0 123##0", LineKind::FRAME, 0x123, 0, "", 1500000, false, false, FD},
+    {"(1.5) can0 123##fa1b2", LineKind::FRAME, 0x123, 2, "A1B2", 1500000, false, false, FD},
+    {"(30.806898) can4 20000080##0", LineKind::FRAME, CAN_ERR_BUSERROR, 0, "", 30806898, true, false, FD},
+    {"(2.501000) can0 20000080#", LineKind::FRAME, CAN_ERR_BUSERROR, 0, "", 2501000, true, false, CL},
     {"(1594172461.968006) vcan0 20000080#0000000000000000 R", LineKind::FRAME, CAN_ERR_BUSERROR, 8, "0000000000000000",
-     1594172461968006, true, false},
-    // can-utils' raw DLC after 8 bytes, padded interfaces, tabs (python-can and canplayer split
-    // at any blank), candump's DROPCOUNT notes
-    {"(1.5) can0 181#A0B1C2D3E4F5A607_9", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1500000, false, false},
-    {"(1.5) can0 181#A0B1C2D3E4F5A607_f R", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1500000, false, false},
-    {"(1702460000.123456)   vcan0 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false},
-    {"(1702460000.123456)\tcan0\t080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false},
+     1594172461968006, true, false, CL},
+    // can-utils' raw DLC after 8 bytes, CAN XL, padded interfaces, tabs (python-can and canplayer
+    // split at any blank), candump's DROPCOUNT notes
+    {"(1.5) can0 181#A0B1C2D3E4F5A607_9", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1500000, false, false, CL},
+    {"(1.5) can0 181#A0B1C2D3E4F5A607_f R", LineKind::FRAME, 0x181, 8, "A0B1C2D3E4F5A607", 1500000, false, false, CL},
+    {"(1.5) can0 42123#80:05:0000ABCD#11223344", LineKind::FRAME, 0x123, 4, "11223344", 1500000, false, false, XL},
+    {"(1.5) can0 007FF#80:00:00000000#", LineKind::FRAME, 0x7FF, 0, "", 1500000, false, false, XL},
+    {kXl2048.c_str(), LineKind::FRAME, 0x123, 8, "0001020304050607", 1500000, false, false, XL},
+    {"(1702460000.123456)   vcan0 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false, CL},
+    {"(1702460000.123456)\tcan0\t080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false, false, CL},
     {"(1702460000.123456) averyveryverylongiface 080#01", LineKind::FRAME, 0x080, 1, "01", 1702460000123456, false,
-     false},
-    {kLine64.c_str(), LineKind::FRAME, 0x123, 1, "00", 1500000, false, false},
-    {"DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)", LineKind::IGNORED, 0, 0, "", 0, false, false},
-    {"", LineKind::IGNORED, 0, 0, "", 0, false, false},
-    {"   \t\r\n", LineKind::IGNORED, 0, 0, "", 0, false, false},
+     false, CL},
+    {kLine64.c_str(), LineKind::FRAME, 0x123, 1, "00", 1500000, false, false, CL},
+    {"DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 3)", LineKind::IGNORED, 0, 0, "", 0, false, false,
+     CL},
+    {"", LineKind::IGNORED, 0, 0, "", 0, false, false, CL},
+    {"   \t\r\n", LineKind::IGNORED, 0, 0, "", 0, false, false, CL},
     // malformed
-    {"(1702460000.0021", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#A0B1C2", LineKind::FRAME, 0x181, 3, "A0B1C2", 1702460000123456, false, false},
-    {"(1702460000.123456) can0 181#A0B1C", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"hello world", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"1702460000.123456 can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000123456) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(.123456) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.1234567890) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456)can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#00G0040039302300", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#000004003930239A11", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181##100000400393023C9", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#R8", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#0011_9", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607_8", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607_", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 00123#80:00:00000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {kLine65.c_str(), LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 12#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 123456789#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 #00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 080#02 X", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 080#02 RT", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 080#02R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 080#02 R R", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5) can0 080#02\rR", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1.5)\rcan0 080#02", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+    {"(1702460000.0021", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#A0B1C2", LineKind::FRAME, 0x181, 3, "A0B1C2", 1702460000123456, false, false, CL},
+    {"(1702460000.123456) can0 181#A0B1C", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"hello world", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"1702460000.123456 can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000123456) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(.123456) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.1234567890) can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456)can0 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) 080#01", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#00G0040039302300", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#000004003930239A11", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181##100000400393023C", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#R9", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#R_9", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#R7_9", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#R8_8", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#R8_", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181#A0B1C2D3E4F5A607_8", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181##", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181##G00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181###0", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 181##0R", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {kFd65.c_str(), LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {kXl2049.c_str(), LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 00823#80:00:00000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 00123#80:00:0000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 00123#80:00:00000000", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 0123#80:00:00000000#", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 00123#8:00:00000000#", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {kLine65.c_str(), LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 12#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 123456789#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 #00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 080#02 X", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 080#02 RT", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 080#02R", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 080#02 R R", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5) can0 080#02\rR", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1.5)\rcan0 080#02", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
     {"x DROPCOUNT: dropped 1 CAN frame on 'can0' socket (total drops 1)", LineKind::MALFORMED, 0, 0, "", 0, false,
-     false},
-    {"(1702460000.123456) can0 81#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 800#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 G80#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 080#02 extra", LineKind::MALFORMED, 0, 0, "", 0, false, false},
-    {"(1702460000.123456) can0 C0000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false},
+     false, CL},
+    {"(1702460000.123456) can0 181#0011_9", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 81#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 800#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 G80#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 080#02 extra", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
+    {"(1702460000.123456) can0 C0000000#00", LineKind::MALFORMED, 0, 0, "", 0, false, false, CL},
 };
 
 void hex_to_bytes(const char* hex, uint8_t* out)
@@ -149,6 +199,7 @@ void test_candump_log_lines(void** state)
         assert_true(f.rx_us == c.rx_us);
         assert_int_equal(f.is_error, c.is_error);
         assert_int_equal(f.is_extended, c.is_extended);
+        if (f.format != c.format) fail_msg("line '%s': format %d, want %d", c.line, int(f.format), int(c.format));
     }
 }
 
@@ -173,6 +224,7 @@ void test_candump_log_fast_path_equals_general(void** state)
                           '7', '9',  'a',  'F',  'g', 'R', 'r', 'T', 'x', '\0'};
     std::vector<std::string> lines = base;
     for (const std::string& b : base) {
+        if (b.size() > 200) continue; // the longest FD and XL lines: as they are
         for (size_t i = 0; i <= b.size(); ++i) {
             if (i < b.size()) {
                 lines.push_back(b.substr(0, i) + b.substr(i + 1));
@@ -188,7 +240,7 @@ void test_candump_log_fast_path_equals_general(void** state)
         const LineKind ka = dexmon::can::parse_candump_line(l, a), kb = dexmon::can::parse_candump_line_general(l, b);
         if (ka != kb) fail_msg("line '%s': kind %d with the fast path, %d without", l.c_str(), int(ka), int(kb));
         if (a.id != b.id || a.dlc != b.dlc || std::memcmp(a.data, b.data, 8) != 0 || a.rx_us != b.rx_us ||
-            a.is_error != b.is_error || a.is_extended != b.is_extended)
+            a.is_error != b.is_error || a.is_extended != b.is_extended || a.format != b.format)
             fail_msg("line '%s': another frame with the fast path", l.c_str());
         frames += ka == LineKind::FRAME;
     }
@@ -208,10 +260,10 @@ void test_candump_log_oversized_line(void** state)
         int(LineKind::MALFORMED));
 }
 
-// The file tests/data/bad_logs/mixed.log (and its .gz) holds 5 frames (one a 29-bit id of 4
-// digits), 1 blank line and 13 malformed lines (truncated, garbage, oversized, bad hex, 9
-// bytes, FD, 2 RTR, odd hex, id > 0x7FF, trailing text, no interface, binary bytes with a
-// NUL); the last line has no newline.
+// The file tests/data/bad_logs/mixed.log (and its .gz) holds 8 frames (4 data frames, an FD
+// frame, 2 remote frames, a 29-bit id of 4 digits), 1 blank line and 10 malformed lines
+// (truncated, garbage, 116 bytes, bad hex, 9 bytes, odd hex, id > 0x7FF, trailing text, no
+// interface, binary bytes with a NUL); the last line has no newline.
 void check_mixed(const char* path)
 {
     dexmon::can::ReplayOptions opt;
@@ -227,18 +279,23 @@ void check_mixed(const char* path)
         if (n && src->stats().at_end) assert_true(src->now_us() >= buf[n - 1].rx_us);  // then the wall clock runs on
     }
     assert_true(src->stats().at_end);
-    assert_int_equal(got.size(), 5);
-    assert_int_equal(src->stats().frames_read, 5);
-    assert_int_equal(src->stats().malformed_lines, 13);
-    const uint32_t ids[5] = {0x080, 0x181, 0x1810, CAN_ERR_BUSOFF, 0x080};
-    const int64_t ts[5] = {1702460000000000, 1702460000000150, 1702460000010000, 1702460000013000, 1702460000016000};
-    for (size_t i = 0; i < 5; ++i) {
+    assert_int_equal(got.size(), 8);
+    assert_int_equal(src->stats().frames_read, 8);
+    assert_int_equal(src->stats().malformed_lines, 10);
+    const uint32_t ids[8] = {0x080, 0x181, 0x181, 0x181, 0x181, 0x1810, CAN_ERR_BUSOFF, 0x080};
+    const FrameFormat formats[8] = {CL, CL, FD, RM, RM, CL, CL, CL};
+    const uint8_t dlcs[8] = {1, 8, 8, 0, 8, 1, 8, 1};
+    const int64_t ts[8] = {1702460000000000, 1702460000000150, 1702460000006000, 1702460000007000,
+                           1702460000008000, 1702460000010000, 1702460000013000, 1702460000016000};
+    for (size_t i = 0; i < 8; ++i) {
         assert_int_equal(got[i].id, ids[i]);
+        assert_int_equal(int(got[i].format), int(formats[i]));
+        assert_int_equal(got[i].dlc, dlcs[i]);
         assert_true(got[i].rx_us == ts[i]);
-        assert_int_equal(got[i].is_extended, i == 2);
-        assert_int_equal(got[i].is_error, i == 3);
+        assert_int_equal(got[i].is_extended, i == 5);
+        assert_int_equal(got[i].is_error, i == 6);
     }
-    assert_int_equal(got[4].data[0], 4);
+    assert_int_equal(got[7].data[0], 4);
 }
 
 void test_candump_log_bad_log_counts(void** state)

@@ -78,6 +78,7 @@ template <bool kDirection>
     std::memcpy(out.data, data, sizeof data);
     out.is_error = false;
     out.is_extended = extended;
+    out.format = FrameFormat::CLASSIC;
     out.rx_us = rx_us;
     return true;
 }
@@ -153,8 +154,8 @@ bool skip_iface(std::string_view s, size_t& i, size_t e) noexcept
     return i > from && i - from <= kMaxIfaceChars;
 }
 
-// Hex byte pairs up to the first non-hex character: at most max_bytes of them, into f.data
-// and f.dlc; their number, -1 if odd or too many.
+// Hex byte pairs up to the first non-hex character: at most max_bytes of them, the first 8
+// into f.data and f.dlc; their number, -1 if odd or too many.
 int read_data(std::string_view s, size_t& i, size_t e, size_t max_bytes, Frame& f) noexcept
 {
     const size_t from = i;
@@ -175,11 +176,36 @@ bool read_raw_dlc(std::string_view s, size_t& i, size_t e) noexcept
     return true;
 }
 
-// After ID#: `DATA{0..8}[_X]`.
+// After ID#: `R[LEN[_X]]`, `#FLAGS DATA{0..64}` or `DATA{0..8}[_X]`.
 bool read_body(std::string_view s, size_t& i, size_t e, Frame& f) noexcept
 {
+    if (i < e && (s[i] == 'R' || s[i] == 'r')) {
+        f.format = FrameFormat::REMOTE;
+        if (++i < e && s[i] >= '0' && s[i] <= '8') f.dlc = uint8_t(s[i++] - '0');
+        return f.dlc != 8 || i == e || s[i] != '_' || read_raw_dlc(s, i, e);
+    }
+    if (i < e && s[i] == '#') {
+        f.format = FrameFormat::FD;
+        if (i + 1 >= e || hexval(s[i + 1]) < 0) return false;
+        i += 2;
+        return read_data(s, i, e, 64, f) >= 0;
+    }
     const int n = read_data(s, i, e, 8, f);
     return n >= 0 && (n != 8 || i == e || s[i] != '_' || read_raw_dlc(s, i, e));
+}
+
+// After XLID#: `FF:SS:AAAAAAAA#DATA{0..2048}`, the id the priority in the XLID's last 3 digits.
+bool read_xl(std::string_view s, size_t& i, size_t e, uint32_t xlid, Frame& f) noexcept
+{
+    static constexpr char kShape[] = "hh:hh:hhhhhhhh#";
+    constexpr size_t n = sizeof kShape - 1;
+    if (e - i < n || (xlid & 0xFFFu) > 0x7FF) return false;
+    for (size_t k = 0; k < n; ++k)
+        if (kShape[k] == 'h' ? hexval(s[i + k]) < 0 : s[i + k] != kShape[k]) return false;
+    i += n;
+    f.id = xlid & 0x7FFu;
+    f.format = FrameFormat::XL;
+    return read_data(s, i, e, 2048, f) >= 0;
 }
 
 // ID (3..8 hex digits) -> f.id, is_extended, is_error.
@@ -200,7 +226,7 @@ bool set_id(uint32_t v, size_t digits, Frame& f) noexcept
     return v < 0x20000000u;
 }
 
-// `ID#BODY`.
+// `ID#BODY` or `XLID#XLHDR#DATA`.
 bool read_frame(std::string_view s, size_t& i, size_t e, Frame& f) noexcept
 {
     const size_t from = i;
@@ -209,6 +235,7 @@ bool read_frame(std::string_view s, size_t& i, size_t e, Frame& f) noexcept
     const size_t digits = i - from;
     if (i >= e || s[i] != '#') return false;
     ++i;
+    if (digits == 5 && i + 2 < e && s[i + 2] == ':') return read_xl(s, i, e, v, f);
     return set_id(v, digits, f) && read_body(s, i, e, f);
 }
 

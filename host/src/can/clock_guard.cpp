@@ -13,7 +13,8 @@ bool near(int64_t a, int64_t b) noexcept { return a - b <= ClockGuard::kMaxJumpU
 // The SYNC counter (1..240) of a SYNC frame, else -1.
 int sync_counter(const Frame& f) noexcept
 {
-    if (f.is_error || f.is_extended || f.id != ClockGuard::kSyncId || f.dlc < 1) return -1;
+    if (f.is_error || f.is_extended || f.format != FrameFormat::CLASSIC || f.id != ClockGuard::kSyncId || f.dlc < 1)
+        return -1;
     return f.data[0] >= 1 && f.data[0] <= DXM_SYNC_COUNTER_MAX ? f.data[0] : -1;
 }
 

@@ -72,7 +72,8 @@ Event BusMonitor::on_frame(const can::Frame& f) noexcept
         return ev;
     }
     if (bus_state_ == BusState::UNKNOWN || bus_state_ == BusState::BUS_OFF) bus_state_ = BusState::ERROR_ACTIVE;
-    int slot = f.is_extended ? -1 : dxm_id_slot(uint16_t(f.id));
+    // a 29-bit id, a remote, FD or XL frame: none is the protocol's
+    int slot = f.is_extended || f.format != can::FrameFormat::CLASSIC ? -1 : dxm_id_slot(uint16_t(f.id));
     if (slot < 0) {
         ++unknown_;
         return ev;

@@ -5,7 +5,8 @@
 # frames_total against this script's own count with the grammar of
 # host/include/dexmon/can/candump_line.hpp as an extended regular expression) and exit 0,
 # the cut gzip 1 (it could not be read to its end: tests/py/test_replay_exit_status.py); a
-# missing log and YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
+# missing log and
+# YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
 # has all) exit 2 with one message naming the file, the line marked "# BAD" and the field;
 # SIGHUP with a bad YAML keeps the old configuration and the daemon running; a good one with
 # another channel prefix moves the messages there from the reload on.
@@ -35,14 +36,15 @@ tail -c 65536 "$DXM_ROOT/tests/data/tank_synthetic.log.gz" > "$T/garbage.log"  #
   tail -n 2000 "$T/good4k.log"
 } > "$T/oversized.log"
 # The grammar: blanks around a line (b) and between its fields (w), the stamp, the interface,
-# an id (3 digits <= 7FF, 4..7, 8 below 40000000) with data of 0..8 bytes (a raw DLC after 8),
-# a direction.
+# an id (3 digits <= 7FF, 4..7, 8 below 40000000) with a body (data of 0..8 bytes, raw DLC
+# after 8, remote with its length, FD of 0..64 bytes) or a CAN XL frame, a direction.
 b=$' \t\r'
 w=$' \t'
 h='[0-9A-Fa-f]'
 id="[0-7]$h{2}|$h{4,7}|[0-3]$h{7}"
-body="($h{2}){0,7}|($h{2}){8}(_[9A-Fa-f])?"
-frame_re="^[$b]*\\([0-9]{1,12}\\.[0-9]{1,9}\\)[$w]+[^$b]{1,64}[$w]+($id)#($body)([$w]+[RTrt])?[$b]*\$"
+body="($h{2}){0,7}|($h{2}){8}(_[9A-Fa-f])?|[Rr]([0-7]|8(_[9A-Fa-f])?)?|#$h($h{2}){0,64}"
+xl="$h{2}[0-7]$h{2}#$h{2}:$h{2}:$h{8}#($h{2})*"
+frame_re="^[$b]*\\([0-9]{1,12}\\.[0-9]{1,9}\\)[$w]+[^$b]{1,64}[$w]+(($id)#($body)|$xl)([$w]+[RTrt])?[$b]*\$"
 ignored_re="^[$b]*\$|^[$b]*DROPCOUNT:"
 
 bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/bad.lcmlog" > "$T/logger.out" 2>&1

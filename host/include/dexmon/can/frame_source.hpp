@@ -7,18 +7,29 @@
 
 namespace dexmon::can {
 
+// What kind of frame: a classic data frame, or one no input adapter maps (counted as unknown).
+enum class FrameFormat : uint8_t {
+    CLASSIC, // CAN 2.0 data frame, 0..8 bytes
+    REMOTE,  // remote transmission request: dlc = the length asked for, no data
+    FD,      // CAN FD: its first min(length, 8) bytes, dlc = that number
+    XL,      // CAN XL: id = its priority, its first min(length, 8) bytes, dlc = that number
+};
+
 // Error frames keep SocketCAN's encoding: `is_error` set, `id` = error class bits
 // (CAN_ERR_BUSOFF, CAN_ERR_CRTL, ...), data[1] = controller status (CAN_ERR_CRTL_*).
 // Example: candump line `(1702460000.000100) can0 181#0000000000000000`
 //   -> id 0x181, dlc 8, data all 0, rx_us 1702460000000100, is_error false.
 struct Frame {
-    uint32_t id = 0;          // 11-bit identifier (or error class bits when is_error)
-    uint8_t dlc = 0;          // 0..8
-    uint8_t data[8] = {};     // bytes beyond dlc are 0
-    bool is_error = false;    // a SocketCAN error frame (CAN_ERR_FLAG)
-    bool is_extended = false; // 29-bit identifier (not part of the protocol: counted as unknown)
-    int64_t rx_us = 0;        // receive time, us since Unix epoch (kernel timestamp or log time)
+    uint32_t id = 0;                           // 11- or 29-bit identifier (error class bits when is_error)
+    uint8_t dlc = 0;                           // 0..8
+    uint8_t data[8] = {};                      // bytes beyond dlc are 0
+    bool is_error = false;                     // a SocketCAN error frame (CAN_ERR_FLAG)
+    bool is_extended = false;                  // 29-bit identifier (not part of the protocol: counted as unknown)
+    FrameFormat format = FrameFormat::CLASSIC; // anything but CLASSIC: counted as unknown
+    int64_t rx_us = 0;                         // receive time, us since Unix epoch (kernel timestamp or log time)
 };
+// The replay's ring and batches move frames by the million: the format fits the padding.
+static_assert(sizeof(Frame) == 24, "Frame stays 24 bytes");
 
 // Cumulative counters and state of a source; read by the daemon once per status.
 struct SourceStats {

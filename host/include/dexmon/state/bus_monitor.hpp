@@ -32,6 +32,8 @@ enum class BusState : int8_t { ERROR_ACTIVE = 0, ERROR_WARNING = 1, ERROR_PASSIV
 //     lost = (counter - last - 1) mod 240.
 //   HEARTBEAT: DLC != 1 or an NMT state outside {0x00, 0x04, 0x05, 0x7F} -> INVALID; else OK.
 // JOINT_STATE / JOINT_MOTOR / PRESSURE: dxm_e2e_check (see dxm_e2e.h).
+// Unknown (frames_unknown_id, no verdict): an 11-bit id outside the protocol, a 29-bit id, a
+//   remote, CAN FD or CAN XL frame (Frame::format) whatever its id.
 // Error frames (Frame::is_error, SocketCAN classes):
 //   CAN_ERR_BUSOFF -> BUS_OFF; CAN_ERR_CRTL with *_PASSIVE -> ERROR_PASSIVE, with *_WARNING ->
 //   ERROR_WARNING, with CAN_ERR_CRTL_ACTIVE -> ERROR_ACTIVE; CAN_ERR_RESTARTED -> ERROR_ACTIVE;
