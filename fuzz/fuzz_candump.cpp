@@ -208,9 +208,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     auto src = dexmon::can::open_candump_log(file.path(), opt);
     std::vector<Frame> got;
     Frame batch[64];
-    for (;;) {
-        const size_t n = src->next_batch(batch, 64, 0);
-        if (n == 0) break;
+    for (int idle = 0; !src->stats().at_end;) {
+        const size_t n = src->next_batch(batch, 64, 10);
+        FUZZ_CHECK(n > 0 || ++idle < 1000, "the replay of a memfd gave nothing for 10 s");
+        if (n == 0) continue;
         FUZZ_CHECK(n <= 64, "batch of %zu", n);
         got.insert(got.end(), batch, batch + n);
         FUZZ_CHECK(src->now_us() == got.back().rx_us || src->stats().at_end,

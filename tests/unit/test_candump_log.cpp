@@ -366,6 +366,42 @@ void test_candump_log_pacing(void** state)
     unlink(path);
 }
 
+std::string lines_of(const char* line, int n)
+{
+    std::string s;
+    for (int i = 0; i < n; ++i) s += std::string(line) + "\n";
+    return s;
+}
+
+// "-": stdin as a pipe left open and idle. The frames it gave come out without its end; the
+// source is then destroyed at once (the reader's wait for input is interrupted).
+void test_candump_log_stdin_idle(void** state)
+{
+    (void)state;
+    int p[2];
+    assert_int_equal(pipe(p), 0);
+    const int saved = dup(0);
+    assert_true(saved >= 0 && dup2(p[0], 0) == 0);
+    close(p[0]);
+    alarm(60); // a hang is a failure
+    const std::string text = lines_of("(1765000000.000100) can0 080#01", 10);
+    assert_true(write(p[1], text.data(), text.size()) == ssize_t(text.size()));
+    {
+        dexmon::can::ReplayOptions opt;
+        opt.fast = true;
+        auto src = dexmon::can::open_candump_log("-", opt);
+        Frame buf[64];
+        size_t got = 0;
+        for (int guard = 0; guard < 1000 && got < 10; ++guard) got += src->next_batch(buf, 64, 10);
+        assert_int_equal(got, 10);
+        assert_false(src->stats().at_end);
+    } // the pipe still open: the reader waits in poll
+    alarm(0);
+    close(p[1]);
+    dup2(saved, 0);
+    close(saved);
+}
+
 } // namespace
 
 int main()
@@ -374,6 +410,7 @@ int main()
         cmocka_unit_test(test_candump_log_lines),          cmocka_unit_test(test_candump_log_fast_path_equals_general),
         cmocka_unit_test(test_candump_log_oversized_line), cmocka_unit_test(test_candump_log_bad_log_counts),
         cmocka_unit_test(test_candump_log_missing_file),   cmocka_unit_test(test_candump_log_pacing),
+        cmocka_unit_test(test_candump_log_stdin_idle),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

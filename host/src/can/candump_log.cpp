@@ -22,12 +22,14 @@ public:
     {
         if (!(opt_.speed > 0.0)) opt_.speed = 1.0;
         stats_.interface_up = true;
-        read_next();
     }
 
     size_t next_batch(Frame* out, size_t max, int timeout_ms) override
     {
+        // the reader is waited for until the timeout at most (stdin may be idle for long)
+        const int64_t until = mono_us() + int64_t(timeout_ms) * 1000;
         size_t n = 0;
+        if (!have_next_ && !read_next(until)) return 0;
         if (!have_next_) {
             mark_end();
             at_end_wait(timeout_ms);
@@ -56,10 +58,11 @@ public:
                 at_ += uint32_t(k);
             }
             last_us_ = out[n - 1].rx_us;
-            read_next();
+            // more when the reader has it; what a drained input gave goes out at once
+            read_next(drained_ ? 0 : until);
         }
         stats_.frames_read += int64_t(n);
-        if (!have_next_) mark_end();
+        if (!have_next_ && batch_end_) mark_end();
         return n;
     }
 
@@ -67,7 +70,9 @@ public:
     {
         if (stats_.at_end) // after the end the bus is silent: log time runs on with the wall clock
             return last_us_ + int64_t(double(mono_us() - end_mono_us_) * (opt_.fast ? 1.0 : opt_.speed));
-        if (opt_.fast || start_mono_us_ < 0) return last_us_;
+        // before the first frame, fast, or while the reader has no next frame yet (stdin idle):
+        // the time of the last frame, never ahead of one not yet read
+        if (opt_.fast || start_mono_us_ < 0 || !have_next_) return last_us_;
         int64_t t = start_log_us_ + int64_t(double(mono_us() - start_mono_us_) * opt_.speed);
         if (have_next_ && t > next_.rx_us) t = next_.rx_us; // never ahead of an undelivered frame
         return t > last_us_ ? t : last_us_;
@@ -90,26 +95,28 @@ private:
     }
     void at_end_wait(int timeout_ms) { sleep_us(int64_t(timeout_ms) * 1000); }
 
-    // The next frame from the reader's batches into next_ (have_next_ false at the end).
-    void read_next()
+    // The next frame from the reader's batches into next_ (have_next_ false at the end, when
+    // batch_end_); false when the reader had none by until (mono us).
+    bool read_next(int64_t until)
     {
         while (at_ == batch_n_) {
-            if (batch_end_) {
-                have_next_ = false;
-                return;
-            }
-            const LogReader::Batch& b = reader_.next();
-            batch_ = b.f;
-            batch_n_ = b.n;
-            batch_end_ = b.end != 0;
+            have_next_ = false;
+            if (batch_end_) return true;
+            const LogReader::Batch* b = reader_.next(until);
+            if (!b) return false;
+            batch_ = b->f;
+            batch_n_ = b->n;
+            batch_end_ = b->end != 0;
+            drained_ = b->drained != 0;
             at_ = 0;
-            stats_.malformed_lines = b.malformed_lines;
-            stats_.timestamp_faults = b.timestamp_faults;
-            stats_.clock_steps = b.clock_steps;
-            stats_.read_errors = b.read_errors;
+            stats_.malformed_lines = b->malformed_lines;
+            stats_.timestamp_faults = b->timestamp_faults;
+            stats_.clock_steps = b->clock_steps;
+            stats_.read_errors = b->read_errors;
         }
         next_ = batch_[at_++];
         have_next_ = true;
+        return true;
     }
 
     ReplayOptions opt_;
@@ -117,7 +124,7 @@ private:
     LogReader reader_;
     const Frame* batch_ = nullptr;
     uint32_t batch_n_ = 0, at_ = 0;
-    bool batch_end_ = false;
+    bool batch_end_ = false, drained_ = false;
     Frame next_;
     bool have_next_ = false;
     int64_t last_us_ = 0;

@@ -1,26 +1,23 @@
-// The replay's reader thread (log_reader.hpp): zlib blocks split into lines, each parsed by
-// the candump grammar and passed through the clock guard, then handed over in batches.
+// The replay's reader thread (log_reader.hpp): the log's text (log_input.hpp) split into
+// lines, each parsed by the candump grammar and passed through the clock guard, then handed
+// over in batches.
 #include "dexmon/can/log_reader.hpp"
 
 #include <pthread.h>
-#include <zlib.h>
 
 #include <atomic>
-#include <cerrno>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
-#include <stdexcept>
+#include <string_view>
 #include <thread>
-
-#include <unistd.h>
 
 #include "dexmon/can/candump_line.hpp"
 #include "dexmon/can/clock_guard.hpp"
+#include "dexmon/can/log_input.hpp"
 #include "dexmon/util/clock.hpp"
-#include "dexmon/util/file_read.hpp"
 #include "dexmon/util/log_throttle.hpp"
 #include "dexmon/util/signals.hpp"
 #include "dexmon/util/spsc_ring.hpp"
@@ -31,20 +28,8 @@ using util::sleep_us;
 
 class LogReader::Impl {
 public:
-    explicit Impl(const std::string& path) : path_(path)
+    explicit Impl(const std::string& path) : path_(path), input_(path)
     {
-        // "-" is stdin (a pipe: zcat dive.log.gz | dexmond --replay -); anything else must be a
-        // regular file (util/file_read.hpp): a device or FIFO never ends, a directory never reads
-        const int fd = path == "-" ? ::dup(0) : util::open_regular<std::runtime_error>(path, util::kCandumpLog);
-        if (fd < 0) throw std::runtime_error("stdin: cannot read the replay log: " + std::string(std::strerror(errno)));
-        gz_ = gzdopen(fd, "rb");
-        if (!gz_) {
-            ::close(fd);
-            throw std::runtime_error(path + ": cannot open the replay log (zlib)");
-        }
-        gzbuffer(gz_, 1 << 17);
-        gzdirect(gz_);              // zlib allocates its buffers now, on this thread: the reader thread
-                                    // allocates nothing (no malloc arena of its own, RSS flat)
         util::SignalsBlocked quiet; // signals go to the daemon's main thread
         thread_ = std::thread([this] { run(); });
     }
@@ -54,35 +39,39 @@ public:
             std::lock_guard<std::mutex> lock(mu_);
             stop_.store(true);
         }
+        input_.interrupt();
         stopped_.notify_one();
         thread_.join();
-        gzclose(gz_);
     }
-    // The consumer: the oldest batch, waiting for the reader if none is ready (it is
-    // released by the next call).
-    const Batch& next()
+    // The consumer: the oldest batch, waiting for the reader until `until` (mono us) if none
+    // is ready (it is released by the next call).
+    const Batch* next(int64_t until)
     {
         if (held_) ring_.release();
+        held_ = false;
         uint32_t tag;
         const void* data;
         size_t size;
         // the reader is usually far ahead; when it is not (start, a slow disk), yield a few
         // times before sleeping, so a short log is not paced by timer slack
-        for (int spins = 0; !ring_.peek(tag, data, size); ++spins)
+        for (int spins = 0; !ring_.peek(tag, data, size); ++spins) {
+            if (util::mono_us() >= until) return nullptr;
             if (spins < 200)
                 std::this_thread::yield();
             else
                 sleep_us(20);
+        }
         held_ = true;
-        return *static_cast<const Batch*>(data);
+        return static_cast<const Batch*>(data);
     }
 
 private:
+    enum class Step { FRAME, WAIT, END }; // a frame; no input now; the end of the log
+
     void run()
     {
         pthread_setname_np(pthread_self(), "dxm-log-reader"); // for top -H, /proc/PID/task/*/comm
-        bool end = false;
-        while (!end) {
+        for (bool end = false; !end;) {
             void* at;
             while (!(at = ring_.reserve(sizeof(Batch))))
                 if (stop_.load())
@@ -91,8 +80,13 @@ private:
                     sleep_us(100);
             auto* b = static_cast<Batch*>(at);
             b->n = 0;
-            while (b->n < kReplayBatch && !(end = !read_next(b->f[b->n]))) ++b->n;
+            // the first frame of a batch waits for input, the others are taken while there is
+            // some: what a pipe had is handed over now, not when a batch is full
+            Step s = Step::FRAME;
+            while (b->n < kReplayBatch && (s = read_next(b->f[b->n], b->n == 0)) == Step::FRAME) ++b->n;
+            end = s == Step::END;
             b->end = end;
+            b->drained = s == Step::WAIT;
             b->malformed_lines = malformed_;
             b->timestamp_faults = guard_.faults();
             b->clock_steps = guard_.steps();
@@ -105,80 +99,104 @@ private:
         stopped_.wait(lock, [this] { return stop_.load(); });
     }
 
-    // Next line into line_ (without its newline); false at the end of the file. A line
-    // longer than kMaxLineChars is consumed to its newline and reported as oversized.
-    bool next_line(std::string_view& line, bool& oversized)
+    // The next text from the input into blk_ (TEXT), none now (WAIT), or the end (END; a read
+    // error said there).
+    LogInput::Read fill(bool block)
     {
-        oversized = false;
-        size_t have = 0; // bytes of the current line copied into line_
+        const char* text;
+        size_t n;
+        const LogInput::Read r = input_.read(text, n, block);
+        if (r == LogInput::Read::TEXT) {
+            blk_ = text;
+            pos_ = 0;
+            len_ = n;
+            text_bytes_ += n;
+        } else if (r == LogInput::Read::END && input_.error()) {
+            read_error(input_.error());
+        }
+        return r;
+    }
+
+    // The line in line_ so far as the next line.
+    bool finish_line(std::string_view& line, bool& oversized)
+    {
+        ++line_no_;
+        line = std::string_view(line_, have_);
+        oversized = oversized_;
+        have_ = 0;
+        oversized_ = false;
+        return true;
+    }
+
+    // The next line (without its newline): true, or false with *wait set when there is no
+    // input now (block false) or clear at the end of the input. A line longer than
+    // kMaxLineChars is consumed to its newline and reported as oversized.
+    bool next_line(std::string_view& line, bool& oversized, bool block, bool& wait)
+    {
+        wait = false;
         for (;;) {
             if (pos_ == len_) {
                 if (eof_) break;
-                int n = gzread(gz_, blk_, sizeof blk_);
-                if (n <= 0) {
-                    int err = 0;
-                    const char* msg = gzerror(gz_, &err);
-                    if (n < 0 || (err != Z_OK && err != Z_STREAM_END)) read_error(have, msg);
-                    eof_ = true; // closed with the source: zlib's buffers stay, so RSS stays flat
+                const LogInput::Read r = fill(block);
+                if (r == LogInput::Read::WAIT) {
+                    wait = true;
+                    return false;
+                }
+                if (r == LogInput::Read::END) {
+                    eof_ = true;
                     break;
                 }
-                pos_ = 0;
-                len_ = size_t(n);
-                text_bytes_ += uint64_t(n);
             }
             const char* b = blk_ + pos_;
             const void* nl = std::memchr(b, '\n', len_ - pos_);
             size_t take = nl ? size_t(static_cast<const char*>(nl) - b) : len_ - pos_;
-            if (nl && have == 0 && take <= kMaxLineChars) { // whole in the block: no copy
+            if (nl && have_ == 0 && !oversized_ && take <= kMaxLineChars) { // whole in the block: no copy
                 pos_ += take + 1;
                 ++line_no_;
                 line = std::string_view(b, take);
+                oversized = false;
                 return true;
             }
-            if (!oversized) {
-                if (have + take > kMaxLineChars) {
-                    oversized = true;
+            if (!oversized_) {
+                if (have_ + take > kMaxLineChars) {
+                    oversized_ = true;
                 } else {
-                    std::memcpy(line_ + have, b, take);
-                    have += take;
+                    std::memcpy(line_ + have_, b, take);
+                    have_ += take;
                 }
             }
             pos_ += take;
             if (nl) {
                 ++pos_;
-                ++line_no_;
-                line = std::string_view(line_, have);
-                return true;
+                return finish_line(line, oversized);
             }
         }
-        if (have == 0 && !oversized) return false;
-        ++line_no_; // a last line without newline
-        line = std::string_view(line_, have);
-        return true;
+        if (have_ == 0 && !oversized_) return false;
+        return finish_line(line, oversized); // a last line without newline
     }
 
     // The log could not be read to its end (a gzip cut short or corrupt, an I/O error): said
     // once, with where it stopped; the source reports it (read_errors) and dexmond exits 1.
-    void read_error(size_t line_bytes, const char* msg)
+    void read_error(const char* msg)
     {
         read_errors_ = 1;
-        if (std::strncmp(msg, "<fd:", 4) == 0 && std::strstr(msg, ": "))
-            msg = std::strstr(msg, ": ") + 2; // gzdopen's name
         std::fprintf(stderr,
                      "dexmond: %s: read error in line %lld (%zu bytes into it), at byte %llu of the log's text "
-                     "(byte %lld of the file): %s; the replay stops here\n",
-                     path_.c_str(), line_no_ + 1, line_bytes, (unsigned long long)text_bytes_, (long long)gzoffset(gz_),
-                     msg);
+                     "(byte %llu of %s): %s; the replay stops here\n",
+                     path_.c_str(), line_no_ + 1, have_, (unsigned long long)text_bytes_,
+                     (unsigned long long)input_.file_offset(), path_ == "-" ? "stdin" : "the file", msg);
     }
 
     // The next frame the clock guard has decided (its stamp corrected), reading and parsing
-    // lines as it needs them; false at the end of the file and of the frames held.
-    bool read_next(Frame& f)
+    // lines as it needs them (waiting for input if block).
+    Step read_next(Frame& f, bool block)
     {
         while (!guard_.pop(f)) {
-            if (input_done_) return false;
+            if (input_done_) return Step::END;
             Frame g;
-            if (parse_next(g)) {
+            const Step s = parse_next(g, block);
+            if (s == Step::WAIT) return s;
+            if (s == Step::FRAME) {
                 guard_.push(g, line_no_);
             } else {
                 guard_.finish();
@@ -186,7 +204,7 @@ private:
             }
             report_guard();
         }
-        return true;
+        return Step::FRAME;
     }
 
     // What the guard found, on stderr: each step and gap, and the timestamp faults at most 20
@@ -217,26 +235,21 @@ private:
         }
     }
 
-    // Reads lines until one parses (true) or the file ends (false).
-    bool parse_next(Frame& f)
+    // Reads lines until one parses (FRAME), there is no input now (WAIT) or the log ends (END).
+    Step parse_next(Frame& f, bool block)
     {
         std::string_view line;
-        bool oversized = false;
-        while (next_line(line, oversized)) {
-            if (oversized) {
-                malformed("longer than the line limit");
-                continue;
-            }
-            LineKind k = parse_candump_line(line, f);
+        bool oversized = false, wait = false;
+        while (next_line(line, oversized, block, wait)) {
+            const LineKind k = oversized ? LineKind::MALFORMED : parse_candump_line(line, f);
             if (k == LineKind::IGNORED) continue;
-            if (k == LineKind::MALFORMED) {
-                malformed("does not parse");
-                continue;
+            if (k == LineKind::FRAME) {
+                log_time_us_ = f.rx_us;
+                return Step::FRAME;
             }
-            log_time_us_ = f.rx_us;
-            return true;
+            malformed(oversized ? "longer than the line limit" : "does not parse");
         }
-        return false;
+        return wait ? Step::WAIT : Step::END;
     }
     void malformed(const char* why)
     {
@@ -247,14 +260,16 @@ private:
     }
 
     std::string path_;
-    gzFile gz_ = nullptr;
+    LogInput input_;
     bool eof_ = false;
-    char blk_[65536];
+    const char* blk_ = nullptr; // the input's text, [pos_, len_) not yet split
     size_t pos_ = 0, len_ = 0;
-    char line_[kMaxLineChars];
+    char line_[kMaxLineChars]; // a line across two blocks
+    size_t have_ = 0;          // bytes of the current line copied into line_
+    bool oversized_ = false;   // the current line is longer than kMaxLineChars
     long long line_no_ = 0;
     int64_t malformed_ = 0;
-    uint64_t text_bytes_ = 0; // bytes of text gzread has given
+    uint64_t text_bytes_ = 0; // bytes of text read
     int64_t read_errors_ = 0, faults_seen_ = 0;
     int64_t log_time_us_ = 0; // the stamp of the last line that parsed: the throttles' clock
     util::LogThrottle malformed_log_{20, 1000000}, fault_log_{20, 1000000};
@@ -270,6 +285,6 @@ private:
 
 LogReader::LogReader(const std::string& path) : impl_(new Impl(path)) {}
 LogReader::~LogReader() = default;
-const LogReader::Batch& LogReader::next() { return impl_->next(); }
+const LogReader::Batch* LogReader::next(int64_t until_mono_us) { return impl_->next(until_mono_us); }
 
 } // namespace dexmon::can

@@ -4,6 +4,12 @@
 // A fast replay parses on one core while the daemon evaluates on the other. The thread
 // allocates nothing after the start; malformed lines, timestamp faults and clock steps are
 // counted in each batch and said on stderr (rate-limited), a read error once with its place.
+//
+// Input: the file's bytes as they come (poll, then read what is there: a pipe's frames are
+// handed over as they arrive, not when a block is full), gzip inflated by zlib (concatenated
+// members too; bytes after the last one are ignored, as gzip does), anything else taken as
+// text. Every wait for input also waits for the reader's end, so destroying it is prompt with
+// stdin idle.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -22,6 +28,7 @@ public:
         int64_t read_errors;      // 1 once the file could not be read to its end
         uint32_t n;               // frames that follow
         uint32_t end;             // 1: the log ended after these frames
+        uint32_t drained;         // 1: the input had nothing more when this batch was handed over
         Frame f[kReplayBatch];
     };
 
@@ -29,8 +36,9 @@ public:
     // naming the file when it cannot be opened. The thread starts at once.
     explicit LogReader(const std::string& path);
     ~LogReader();
-    // The oldest batch, waiting for the reader if none is ready; valid until the next call.
-    const Batch& next();
+    // The oldest batch, waiting for the reader until until_mono_us (util::mono_us()) if none is
+    // ready; nullptr if none came by then. Valid until the next call.
+    const Batch* next(int64_t until_mono_us);
 
 private:
     class Impl;
