@@ -6,7 +6,8 @@
 // file and replayed by open_candump_log (fast) must give the same frames and counts (the
 // stamps too unless the clock guard reported a timestamp fault or a clock step; then each
 // delivered stamp is still within the input's range, and time never runs backwards further
-// than the input's own stamps did).
+// than the input's own stamps did), or, when kProbeLines lines fail before the first frame
+// parses, none: the replay stops there as "not a candump log" (log_reader.hpp).
 // Run with -close_fd_mask=2: the replay source reports malformed lines on stderr.
 #include <algorithm>
 #include <cctype>
@@ -20,6 +21,7 @@
 
 #include "dexmon/can/candump_log.hpp"
 #include "dexmon/can/clock_guard.hpp"
+#include "dexmon/can/log_reader.hpp"
 #include "fuzz_util.hpp"
 
 namespace {
@@ -179,6 +181,29 @@ LineKind check_line(std::string_view line, Frame& f)
     return k;
 }
 
+// The reader's view: lines split at '\n' (a last line without one counts), an oversized line
+// is malformed without being parsed; no frame in the first kProbeLines failing lines (or the
+// lines of the first kProbeBytes), or in the whole log if it has lines that fail: not a
+// candump log (true), read no further.
+bool lines_view(std::string_view all, std::vector<Frame>& want, int64_t& malformed)
+{
+    using dexmon::can::LogReader;
+    bool not_candump = false;
+    size_t start = 0;
+    while (start < all.size() && !not_candump) {
+        const size_t nl = all.find('\n', start);
+        const size_t end = nl == std::string_view::npos ? all.size() : nl;
+        Frame f;
+        const LineKind k = check_line(all.substr(start, end - start), f);
+        if (k == LineKind::FRAME) want.push_back(f);
+        if (k == LineKind::MALFORMED) ++malformed;
+        not_candump = want.empty() && k == LineKind::MALFORMED &&
+                      (malformed >= LogReader::kProbeLines || std::min(end + 1, all.size()) >= LogReader::kProbeBytes);
+        start = end + 1;
+    }
+    return not_candump || (want.empty() && malformed > 0);
+}
+
 } // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
@@ -187,19 +212,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     Frame f;
     check_line(all, f);
 
-    // The reader's view: lines split at '\n' (a last line without one counts), an oversized
-    // line is malformed without being parsed.
     std::vector<Frame> want;
     int64_t malformed = 0;
-    size_t start = 0;
-    while (start < size) {
-        const size_t nl = all.find('\n', start);
-        const size_t end = nl == std::string_view::npos ? size : nl;
-        const LineKind k = check_line(all.substr(start, end - start), f);
-        if (k == LineKind::FRAME) want.push_back(f);
-        if (k == LineKind::MALFORMED) ++malformed;
-        start = end + 1;
-    }
+    const bool not_candump = lines_view(all, want, malformed);
 
     static fuzz::MemFile file("fuzz_candump.log");
     file.set(data, size);
@@ -226,6 +241,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         FUZZ_CHECK(got.size() == want.size(), "replay gave %zu frames, the lines %zu", got.size(), want.size());
         FUZZ_CHECK(st.malformed_lines == malformed, "replay counted %lld malformed lines, the lines %lld",
                    (long long)st.malformed_lines, (long long)malformed);
+        FUZZ_CHECK(st.read_errors == (not_candump ? 1 : 0), "read_errors %lld, not a candump log: %d",
+                   (long long)st.read_errors, int(not_candump));
         const bool guarded = st.timestamp_faults > 0 || st.clock_steps > 0;
         for (size_t i = 0; i < got.size(); ++i)
             FUZZ_CHECK(same(got[i], want[i], !guarded), "replayed frame %zu differs (guard: %lld faults, %lld steps)",

@@ -73,7 +73,8 @@ const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X 
                       "configuration, keeping the old one if the new one does not validate.\n"
                       "Each option at most once, none with an empty value.\n"
                       "Exit status: 0 stopped, 2 bad arguments or configuration, 1 runtime failure (a replay\n"
-                      "log that could not be read to its end included).\n";
+                      "log that could not be read to its end, or is not a candump log: no frame in its first\n"
+                      "100 lines; dexmond stops at its end, with or without --exit-at-end).\n";
 
 struct Args {
     std::string iface, replay, config = DEXMON_CONFIG_DEFAULT, lcm_url, record;
@@ -220,7 +221,8 @@ int main(int argc, char** argv)
         for (size_t i = 0; i < n; ++i) core.on_frame(frames[i]);
         // a replay ends at its last frame's time (not the wall clock), so the final STATUS
         // is the same at any speed
-        if (args.exit_at_end && src->stats().at_end) break;
+        // a replay that could not be read to its end (or is not a candump log) stops here too
+        if ((args.exit_at_end || src->stats().read_errors) && src->stats().at_end) break;
         core.advance(src->now_us());
         pub->poll_incoming();
         ops.turn(*pub, live, src->now_us()); // acks, commands, the journal's upkeep
@@ -245,7 +247,7 @@ int main(int argc, char** argv)
         }
     }
     core.set_source_stats(src->stats());
-    int64_t end = args.exit_at_end && src->stats().at_end ? core.now_us() : src->now_us();
+    int64_t end = src->stats().at_end && (args.exit_at_end || src->stats().read_errors) ? core.now_us() : src->now_us();
     core.advance(end);
     core.publish_status(end);
     char how[96];
@@ -262,7 +264,7 @@ int main(int argc, char** argv)
                  core.assembler().sets(), core.assembler().partial_sets(), core.evaluations(), st.malformed_lines,
                  st.kernel_drops, core.late_frames(), pub->ring_full_waits(), st.timestamp_faults, st.clock_steps);
     if (st.read_errors) { // a batch user must not take a replay cut short for a finished one
-        std::fprintf(stderr, "dexmond: %s could not be read to its end (the read error above): exit 1\n",
+        std::fprintf(stderr, "dexmond: %s could not be read to its end (the error above): exit 1\n",
                      args.replay.c_str());
         return 1;
     }

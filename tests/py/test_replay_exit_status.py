@@ -66,7 +66,7 @@ def test_replay_exit_status_truncated_gzip(tmp_path, name):
     assert int(m.group(2)) == len(text) - (text.rfind(b"\n") + 1)
     assert int(m.group(4)) == len(cut)
     assert m.group(5) == "unexpected end of file"
-    assert f"{path} could not be read to its end (the read error above): exit 1" in err
+    assert f"{path} could not be read to its end (the error above): exit 1" in err
     assert st and st[-1].read_errors == 1
 
 

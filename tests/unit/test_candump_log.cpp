@@ -18,6 +18,8 @@ extern "C" {
 #include <vector>
 
 #include "dexmon/can/candump_log.hpp"
+#include "dexmon/can/log_guess.hpp"
+#include "dexmon/can/log_reader.hpp"
 
 using dexmon::can::Frame;
 using dexmon::can::FrameFormat;
@@ -366,11 +368,105 @@ void test_candump_log_pacing(void** state)
     unlink(path);
 }
 
+// A log written to a temporary file, replayed fast to its end: the frames, the source's stats.
+struct Replayed {
+    std::vector<Frame> frames;
+    dexmon::can::SourceStats stats;
+};
+Replayed replay_text(const std::string& text)
+{
+    char path[] = "/tmp/test_candump_log_XXXXXX";
+    const int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    assert_true(write(fd, text.data(), text.size()) == ssize_t(text.size()));
+    close(fd);
+    dexmon::can::ReplayOptions opt;
+    opt.fast = true;
+    Replayed r;
+    {
+        auto src = dexmon::can::open_candump_log(path, opt);
+        Frame buf[64];
+        for (int guard = 0; guard < 10000 && !src->stats().at_end; ++guard) {
+            const size_t n = src->next_batch(buf, 64, 10);
+            r.frames.insert(r.frames.end(), buf, buf + n);
+        }
+        r.stats = src->stats();
+    }
+    unlink(path);
+    assert_true(r.stats.at_end);
+    return r;
+}
+
 std::string lines_of(const char* line, int n)
 {
     std::string s;
     for (int i = 0; i < n; ++i) s += std::string(line) + "\n";
     return s;
+}
+
+// The rule of log_reader.hpp: no frame in the first 100 failing lines, or a whole log of
+// failing lines, is not a candump log (read_errors 1, the replay ends there); fewer before a
+// frame are malformed lines of a log; an empty or blank log is a log without frames.
+void test_candump_log_not_candump(void** state)
+{
+    (void)state;
+    const std::string good = "(1765000000.000100) can0 080#01\n(1765000000.000200) can0 080#02\n";
+    struct Case {
+        std::string text;
+        size_t frames;
+        int64_t malformed, read_errors;
+    } cases[] = {
+        {lines_of("not a log", 150) + good, 0, 100, 1},
+        {lines_of("not a log", 5), 0, 5, 1},
+        {lines_of("not a log", 99) + good + lines_of("x", 200), 2, 299, 0},
+        {lines_of("", 50) + lines_of("DROPCOUNT: dropped 1 CAN frame on 'can0' socket (total drops 1)", 3), 0, 0, 0},
+        {"", 0, 0, 0},
+    };
+    for (const Case& c : cases) {
+        const Replayed r = replay_text(c.text);
+        if (r.frames.size() != c.frames || r.stats.malformed_lines != c.malformed ||
+            r.stats.read_errors != c.read_errors)
+            fail_msg("%zu bytes: %zu frames, %lld malformed, %lld read errors; want %zu, %lld, %lld", c.text.size(),
+                     r.frames.size(), (long long)r.stats.malformed_lines, (long long)r.stats.read_errors, c.frames,
+                     (long long)c.malformed, (long long)c.read_errors);
+    }
+}
+
+void test_candump_log_guess(void** state)
+{
+    (void)state;
+    using namespace std::string_view_literals;
+    const struct {
+        std::string_view head;
+        const char* what;
+    } cases[] = {
+        {"\xFD"
+         "7zXZ\0\0\x04\xE6\xD6\xB4\x46"sv,
+         "xz-compressed data"},
+        {"BZh91AY&SY"sv, "bzip2-compressed data"},
+        {"\x28\xB5\x2F\xFD\x04\x58"sv, "zstd-compressed data"},
+        {"LOGG\x90\0\0\0"sv, "a Vector BLF log"},
+        {"\xED\xA1\xDA\x01\0\0\0\0"sv, "an LCM event log"},
+        {"SQLite format 3\0\x10\0"sv, "an SQLite database (python-can's .db logs are)"},
+        {"\x7F"
+         "ELF\x02\x01\x01"sv,
+         "an executable (ELF)"},
+        {"date Sam Sep 30 15:06:13.191 2017\nbase hex  timestamps absolute\n"sv, "a Vector ASC log"},
+        {";$FILEVERSION=2.1\n;$STARTTIME=43008.92\n"sv, "a PEAK TRC log"},
+        {";##########\n; C:\\TraceFile.trc\n"sv, "a PEAK TRC log"},
+        {"timestamp,arbitration_id,extended,remote,error,dlc,data\n"sv, "a python-can CSV log"},
+        {"  can0  181   [8]  00 00 04 00 39 30 23 C9\n"sv, "candump's screen output"},
+        {" (1702460000.123456)  can0  181   [8]  00 00 04 00 39 30 23 C9\n"sv, "candump's screen output"},
+        {"time\tid\tdata\n1.0\t181\t0011\n"sv, "tab-separated text"},
+        {"time,id,data\n1.0,181,0011\n"sv, "comma-separated text"},
+        {"hello world\n"sv, "text of another format"},
+        {"\x01\x02\x03\0binary"sv, "binary data"},
+    };
+    for (const auto& c : cases) {
+        const dexmon::can::LogGuess g = dexmon::can::guess_log_format(c.head);
+        if (std::strcmp(g.what, c.what) != 0)
+            fail_msg("'%.*s': %s, want %s", int(c.head.size()), c.head.data(), g.what, c.what);
+    }
 }
 
 // "-": stdin as a pipe left open and idle. The frames it gave come out without its end; the
@@ -410,6 +506,7 @@ int main()
         cmocka_unit_test(test_candump_log_lines),          cmocka_unit_test(test_candump_log_fast_path_equals_general),
         cmocka_unit_test(test_candump_log_oversized_line), cmocka_unit_test(test_candump_log_bad_log_counts),
         cmocka_unit_test(test_candump_log_missing_file),   cmocka_unit_test(test_candump_log_pacing),
+        cmocka_unit_test(test_candump_log_not_candump),    cmocka_unit_test(test_candump_log_guess),
         cmocka_unit_test(test_candump_log_stdin_idle),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -5,6 +5,7 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -16,6 +17,7 @@
 
 #include "dexmon/can/candump_line.hpp"
 #include "dexmon/can/clock_guard.hpp"
+#include "dexmon/can/log_guess.hpp"
 #include "dexmon/can/log_input.hpp"
 #include "dexmon/util/clock.hpp"
 #include "dexmon/util/log_throttle.hpp"
@@ -110,6 +112,10 @@ private:
             blk_ = text;
             pos_ = 0;
             len_ = n;
+            if (text_bytes_ < kGuessBytes) {
+                const size_t k = std::min(n, size_t(kGuessBytes - text_bytes_));
+                std::memcpy(head_ + text_bytes_, text, k);
+            }
             text_bytes_ += n;
         } else if (r == LogInput::Read::END && input_.error()) {
             read_error(input_.error());
@@ -130,7 +136,8 @@ private:
 
     // The next line (without its newline): true, or false with *wait set when there is no
     // input now (block false) or clear at the end of the input. A line longer than
-    // kMaxLineChars is consumed to its newline and reported as oversized.
+    // kMaxLineChars is consumed to its newline and reported as oversized; before the first
+    // frame, one that runs past kProbeBytes of text is reported there.
     bool next_line(std::string_view& line, bool& oversized, bool block, bool& wait)
     {
         wait = false;
@@ -170,6 +177,7 @@ private:
                 ++pos_;
                 return finish_line(line, oversized);
             }
+            if (oversized_ && frames_ == 0 && text_bytes_ >= kProbeBytes) return finish_line(line, oversized);
         }
         if (have_ == 0 && !oversized_) return false;
         return finish_line(line, oversized); // a last line without newline
@@ -185,6 +193,19 @@ private:
                      "(byte %llu of %s): %s; the replay stops here\n",
                      path_.c_str(), line_no_ + 1, have_, (unsigned long long)text_bytes_,
                      (unsigned long long)input_.file_offset(), path_ == "-" ? "stdin" : "the file", msg);
+    }
+
+    // No frame in the first lines: not a candump log. Said once, what it looks like and what to do.
+    void not_candump()
+    {
+        read_errors_ = 1;
+        const LogGuess g = guess_log_format(std::string_view(head_, std::min<uint64_t>(text_bytes_, kGuessBytes)));
+        const bool stdin_log = path_ == "-";
+        std::fprintf(stderr,
+                     "dexmond: %s: this is not a candump log (%lld lines, none parsed; looks like %s%s): %s%s%s; the "
+                     "replay stops here\n",
+                     path_.c_str(), line_no_, input_.gzip() ? "gzip-compressed " : "", g.what, g.todo,
+                     g.with_path ? (stdin_log ? "FILE" : path_.c_str()) : "", g.todo_tail);
     }
 
     // The next frame the clock guard has decided (its stamp corrected), reading and parsing
@@ -244,17 +265,24 @@ private:
             const LineKind k = oversized ? LineKind::MALFORMED : parse_candump_line(line, f);
             if (k == LineKind::IGNORED) continue;
             if (k == LineKind::FRAME) {
+                ++frames_;
                 log_time_us_ = f.rx_us;
                 return Step::FRAME;
             }
             malformed(oversized ? "longer than the line limit" : "does not parse");
+            if (frames_ == 0 && (malformed_ >= kProbeLines || text_bytes_ - (len_ - pos_) >= kProbeBytes)) {
+                not_candump();
+                return Step::END;
+            }
         }
-        return wait ? Step::WAIT : Step::END;
+        if (wait) return Step::WAIT;
+        if (frames_ == 0 && malformed_ > 0 && !read_errors_) not_candump(); // a short log of none
+        return Step::END;
     }
     void malformed(const char* why)
     {
         ++malformed_;
-        if (malformed_log_.admit(log_time_us_))
+        if (frames_ == 0 ? malformed_ <= kProbeSaid : malformed_log_.admit(log_time_us_))
             std::fprintf(stderr, "dexmond: %s:%lld: malformed line dropped (%s; %lld so far)\n", path_.c_str(),
                          line_no_, why, (long long)malformed_);
     }
@@ -268,8 +296,9 @@ private:
     size_t have_ = 0;          // bytes of the current line copied into line_
     bool oversized_ = false;   // the current line is longer than kMaxLineChars
     long long line_no_ = 0;
-    int64_t malformed_ = 0;
+    int64_t malformed_ = 0, frames_ = 0;
     uint64_t text_bytes_ = 0; // bytes of text read
+    char head_[kGuessBytes];  // the first of them, for not_candump
     int64_t read_errors_ = 0, faults_seen_ = 0;
     int64_t log_time_us_ = 0; // the stamp of the last line that parsed: the throttles' clock
     util::LogThrottle malformed_log_{20, 1000000}, fault_log_{20, 1000000};

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # dexmond on bad input, never a crash: replay logs with truncated, garbage and oversized
-# lines (tests/data/bad_logs/mixed.log, a gzip cut in the middle, random bytes, a 1 MiB
-# line) are read as far as they go with every bad line counted (STATUS malformed_lines and
-# frames_total against this script's own count with the grammar of
+# lines (tests/data/bad_logs/mixed.log, a gzip cut in the middle, random bytes between good
+# lines, a 1 MiB line) are read as far as they go with every bad line counted (STATUS
+# malformed_lines and frames_total against this script's own count with the grammar of
 # host/include/dexmon/can/candump_line.hpp as an extended regular expression) and exit 0,
-# the cut gzip 1 (it could not be read to its end: tests/py/test_replay_exit_status.py); a
-# missing log and
+# the cut gzip 1 (it could not be read to its end: tests/py/test_replay_exit_status.py;
+# a log that is nothing but garbage: tests/py/test_replay_not_candump.py); a missing log and
 # YAMLs with bad values (tests/data/config_bad/, a few of them: tests/unit/test_config.cpp
 # has all) exit 2 with one message naming the file, the line marked "# BAD" and the field;
 # SIGHUP with a bad YAML keeps the old configuration and the daemon running; a good one with
@@ -25,11 +25,16 @@ cfg=$T/good.yaml
 dxm_config "$cfg"
 
 # Bad logs, made here: a recording's gzip cut short, the end of a gzip file read as text
-# (binary, NULs, rare newlines), a 1 MiB line between good ones.
+# (binary, NULs, rare newlines) between good lines, a 1 MiB line between good ones.
 cp "$DXM_ROOT/tests/data/bad_logs/mixed.log" "$T/mixed.log"
 head -c 60000 "$DXM_ROOT/tests/data/tank_synthetic.log.gz" > "$T/truncated.log.gz"
-tail -c 65536 "$DXM_ROOT/tests/data/tank_synthetic.log.gz" > "$T/garbage.log"  # binary, NULs
 (zcat "$DXM_ROOT/tests/data/tank_synthetic.log.gz" || true) | head -n 4000 > "$T/good4k.log"
+{
+  head -n 2000 "$T/good4k.log"
+  tail -c 65536 "$DXM_ROOT/tests/data/tank_synthetic.log.gz"  # binary, NULs
+  echo
+  tail -n 2000 "$T/good4k.log"
+} > "$T/garbage.log"
 {
   head -n 2000 "$T/good4k.log"
   printf '(1765000000.600000) can0 181#'; head -c 1048576 /dev/zero | tr '\0' 'A'; echo
