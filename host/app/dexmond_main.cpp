@@ -139,35 +139,15 @@ Args parse_args(int argc, char** argv)
     return a;
 }
 
-} // namespace
+// A start-up step's error: the message and the exit status (2 configuration or arguments,
+// 1 runtime).
+struct StartError {
+    std::string what;
+    int status;
+};
 
-int main(int argc, char** argv)
+void install_signals()
 {
-    Args args = parse_args(argc, argv);
-    dexmon::Config cfg;
-    dexmon::ArmModel model;
-    try {
-        cfg = dexmon::load_config(args.config);
-        model = dexmon::load_arm_model(cfg.urdf_path, cfg);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "dexmond: %s\n", e.what());
-        return 2;
-    }
-    std::unique_ptr<dexmon::can::FrameSource> src;
-    try {
-        if (!args.iface.empty()) {
-            src = dexmon::can::open_socketcan(args.iface);
-        } else {
-            dexmon::can::ReplayOptions opt;
-            opt.fast = args.fast;
-            opt.speed = args.speed;
-            src = dexmon::can::open_candump_log(args.replay, opt);
-        }
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "dexmond: %s\n", e.what());
-        return 2;
-    }
-
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
@@ -176,100 +156,174 @@ int main(int argc, char** argv)
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGHUP, &sa, nullptr);
     signal(SIGPIPE, SIG_IGN);
+}
 
-    // Latency from kernel rx timestamps means something only on a live bus.
-    dexmon::publish::LatencyWindow latency;
-    const bool live = !args.iface.empty();
-    dexmon::publish::LatencyWindow* lat = live ? &latency : nullptr;
-    // The record (--record or the YAML's record section) outlives the publisher that writes it.
-    std::unique_ptr<dexmon::publish::Recorder> rec;
-    std::unique_ptr<dexmon::publish::LcmPublisher> pub;
-    try {
-        dexmon::publish::RecordOptions ro;
-        ro.path = args.record.empty() ? cfg.record.path : args.record;
-        ro.split_mb = cfg.record.split_mb;
-        ro.rotate = cfg.record.rotate;
-        if (!ro.path.empty()) rec = std::make_unique<dexmon::publish::Recorder>(ro);
-        pub = std::make_unique<dexmon::publish::LcmPublisher>(args.lcm_url, cfg.publish.channel_prefix, lat, rec.get());
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "dexmond: %s\n", e.what());
-        return 1;
-    }
-    dexmon::daemon::EvaluatorModel evaluator(model, cfg);
-    StderrLog log;
-    dexmon::daemon::Core core(cfg, evaluator, *pub, log, src->name(), lat, mono_ns);
-    dexmond::Operations ops(core);
-    try {
-        ops.start(cfg, args.config, src->name(), realtime_us());
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "dexmond: %s\n", e.what());
-        return 2;
-    }
-    std::fprintf(stderr, "dexmond: started: source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
-                 src->name().c_str(), args.config.c_str(), cfg.oil.c_str(),
-                 args.lcm_url.empty() ? "(default)" : args.lcm_url.c_str(), cfg.publish.channel_prefix.c_str(),
-                 rec ? ", recording to " : "", rec ? rec->current_path().c_str() : "");
+std::unique_ptr<dexmon::can::FrameSource> open_source(const Args& args)
+{
+    if (!args.iface.empty()) return dexmon::can::open_socketcan(args.iface);
+    dexmon::can::ReplayOptions opt;
+    opt.fast = args.fast;
+    opt.speed = args.speed;
+    return dexmon::can::open_candump_log(args.replay, opt);
+}
 
-    static dexmon::can::Frame frames[dexmon::can::kMaxBatch];
-    while (!g_stop) {
-        int timeout_ms = 20;
-        int64_t now = src->now_us();
-        int64_t next = core.next_deadline_us();
-        if (next > now && next - now < 20000) timeout_ms = int((next - now) / 1000) + 1;
-        size_t n = src->next_batch(frames, dexmon::can::kMaxBatch, timeout_ms);
-        core.set_source_stats(src->stats());
-        // a full batch (live or replay): more input waits, so this turn's messages go
-        // through the LCM thread's ring, not inline
-        pub->set_backlog(n >= dexmon::can::kLiveBatch);
-        for (size_t i = 0; i < n; ++i) core.on_frame(frames[i]);
-        // a replay ends at its last frame's time (not the wall clock), so the final STATUS
-        // is the same at any speed
-        // a replay that could not be read to its end (or is not a candump log) stops here too
-        if ((args.exit_at_end || src->stats().read_errors) && src->stats().at_end) break;
-        core.advance(src->now_us());
-        pub->poll_incoming();
-        ops.turn(*pub, live, src->now_us()); // acks, commands, the journal's upkeep
-        pub->flush();
-        if (g_reload) {
-            g_reload = 0;
-            try {
-                dexmon::Config c = dexmon::load_config(args.config);
-                dexmon::ArmModel m = dexmon::load_arm_model(c.urdf_path, c);
-                evaluator.reset(m, c);
-                core.reload(c);
-                pub->set_prefix(c.publish.channel_prefix);
-                const std::string keys = ops.reload(c, args.config, core.now_us());
-                if (!keys.empty())
-                    std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous keys\n", keys.c_str());
-                cfg = c;
-                std::fprintf(stderr, "dexmond: SIGHUP: configuration %s reloaded (oil %s, channels %s*)\n",
-                             args.config.c_str(), cfg.oil.c_str(), cfg.publish.channel_prefix.c_str());
-            } catch (const std::exception& e) {
-                std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous configuration\n", e.what());
+// Everything dexmond runs with, made in the order of the members: configuration and model,
+// the CAN source, the record and the LCM publisher, the core and its operations.
+class Daemon {
+public:
+    explicit Daemon(const Args& a) : args_(a), live_(!a.iface.empty()) {}
+
+    void start()
+    {
+        try {
+            cfg_ = dexmon::load_config(args_.config);
+            model_ = dexmon::load_arm_model(cfg_.urdf_path, cfg_);
+            src_ = open_source(args_);
+        } catch (const std::exception& e) {
+            throw StartError{e.what(), 2};
+        }
+        open_publisher();
+        evaluator_ = std::make_unique<dexmon::daemon::EvaluatorModel>(model_, cfg_);
+        core_ =
+            std::make_unique<dexmon::daemon::Core>(cfg_, *evaluator_, *pub_, log_, src_->name(), latency(), mono_ns);
+        ops_ = std::make_unique<dexmond::Operations>(*core_);
+        try {
+            ops_->start(cfg_, args_.config, src_->name(), realtime_us());
+        } catch (const std::exception& e) {
+            throw StartError{e.what(), 2};
+        }
+        std::fprintf(stderr, "dexmond: started: source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
+                     src_->name().c_str(), args_.config.c_str(), cfg_.oil.c_str(),
+                     args_.lcm_url.empty() ? "(default)" : args_.lcm_url.c_str(), cfg_.publish.channel_prefix.c_str(),
+                     rec_ ? ", recording to " : "", rec_ ? rec_->current_path().c_str() : "");
+    }
+
+    // Frames in, deadlines, operators' commands and the publisher's turn, until a signal or
+    // the end of a replay.
+    void run()
+    {
+        static dexmon::can::Frame frames[dexmon::can::kMaxBatch];
+        while (!g_stop) {
+            int timeout_ms = 20;
+            const int64_t now = src_->now_us(), next = core_->next_deadline_us();
+            if (next > now && next - now < 20000) timeout_ms = int((next - now) / 1000) + 1;
+            const size_t n = src_->next_batch(frames, dexmon::can::kMaxBatch, timeout_ms);
+            core_->set_source_stats(src_->stats());
+            // a full batch (live or replay): more input waits, so this turn's messages go
+            // through the LCM thread's ring, not inline
+            pub_->set_backlog(n >= dexmon::can::kLiveBatch);
+            for (size_t i = 0; i < n; ++i) core_->on_frame(frames[i]);
+            // a replay ends at its last frame's time (not the wall clock), so the final STATUS
+            // is the same at any speed; one that could not be read to its end stops here too
+            if (replay_done()) break;
+            core_->advance(src_->now_us());
+            pub_->poll_incoming();
+            ops_->turn(*pub_, live_, src_->now_us()); // acks, commands, the journal's upkeep
+            pub_->flush();
+            if (g_reload) {
+                g_reload = 0;
+                reload();
             }
         }
     }
-    core.set_source_stats(src->stats());
-    int64_t end = src->stats().at_end && (args.exit_at_end || src->stats().read_errors) ? core.now_us() : src->now_us();
-    core.advance(end);
-    core.publish_status(end);
-    char how[96];
-    std::snprintf(how, sizeof how, "%s%s", g_stop ? "by " : "",
-                  g_stop ? strsignal(int(g_stop)) : "at the end of the replay");
-    ops.stop(end, how);
-    const auto& st = src->stats();
-    std::fprintf(stderr,
-                 "dexmond: stopped%s%s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64 " partial), %" PRId64
-                 " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, %" PRId64
-                 " late frames, %" PRId64 " waits for LCM, %" PRId64 " timestamp faults, %" PRId64
-                 " clock steps, final STATUS published\n",
-                 g_stop ? " by " : "", g_stop ? strsignal(int(g_stop)) : " at the end of the replay", st.frames_read,
-                 core.assembler().sets(), core.assembler().partial_sets(), core.evaluations(), st.malformed_lines,
-                 st.kernel_drops, core.late_frames(), pub->ring_full_waits(), st.timestamp_faults, st.clock_steps);
-    if (st.read_errors) { // a batch user must not take a replay cut short for a finished one
-        std::fprintf(stderr, "dexmond: %s could not be read to its end (the error above): exit 1\n",
-                     args.replay.c_str());
-        return 1;
+
+    // The final STATUS, the journal's stop, the summary line; the exit status.
+    int stop()
+    {
+        core_->set_source_stats(src_->stats());
+        const int64_t end = replay_done() ? core_->now_us() : src_->now_us();
+        core_->advance(end);
+        core_->publish_status(end);
+        const std::string how = g_stop ? std::string("by ") + strsignal(int(g_stop)) : "at the end of the replay";
+        ops_->stop(end, how.c_str());
+        const auto& st = src_->stats();
+        std::fprintf(stderr,
+                     "dexmond: stopped %s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64 " partial), %" PRId64
+                     " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, %" PRId64
+                     " late frames, %" PRId64 " waits for LCM, %" PRId64 " timestamp faults, %" PRId64
+                     " clock steps, final STATUS published\n",
+                     how.c_str(), st.frames_read, core_->assembler().sets(), core_->assembler().partial_sets(),
+                     core_->evaluations(), st.malformed_lines, st.kernel_drops, core_->late_frames(),
+                     pub_->ring_full_waits(), st.timestamp_faults, st.clock_steps);
+        if (st.read_errors) { // a batch user must not take a replay cut short for a finished one
+            std::fprintf(stderr, "dexmond: %s could not be read to its end (the error above): exit 1\n",
+                         args_.replay.c_str());
+            return 1;
+        }
+        return 0;
     }
-    return 0;
+
+private:
+    // Latency from kernel rx timestamps means something only on a live bus.
+    dexmon::publish::LatencyWindow* latency() { return live_ ? &latency_ : nullptr; }
+
+    bool replay_done() const
+    {
+        const auto& st = src_->stats();
+        return st.at_end && (args_.exit_at_end || st.read_errors);
+    }
+
+    // The record (--record or the YAML's record section) outlives the publisher that writes it.
+    void open_publisher()
+    {
+        try {
+            dexmon::publish::RecordOptions ro;
+            ro.path = args_.record.empty() ? cfg_.record.path : args_.record;
+            ro.split_mb = cfg_.record.split_mb;
+            ro.rotate = cfg_.record.rotate;
+            if (!ro.path.empty()) rec_ = std::make_unique<dexmon::publish::Recorder>(ro);
+            pub_ = std::make_unique<dexmon::publish::LcmPublisher>(args_.lcm_url, cfg_.publish.channel_prefix,
+                                                                   latency(), rec_.get());
+        } catch (const std::exception& e) {
+            throw StartError{e.what(), 1};
+        }
+    }
+
+    // SIGHUP: the new file replaces the running configuration only once it validates whole.
+    void reload()
+    {
+        try {
+            dexmon::Config c = dexmon::load_config(args_.config);
+            dexmon::ArmModel m = dexmon::load_arm_model(c.urdf_path, c);
+            evaluator_->reset(m, c);
+            core_->reload(c);
+            pub_->set_prefix(c.publish.channel_prefix);
+            const std::string keys = ops_->reload(c, args_.config, core_->now_us());
+            if (!keys.empty()) std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous keys\n", keys.c_str());
+            cfg_ = c;
+            std::fprintf(stderr, "dexmond: SIGHUP: configuration %s reloaded (oil %s, channels %s*)\n",
+                         args_.config.c_str(), cfg_.oil.c_str(), cfg_.publish.channel_prefix.c_str());
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous configuration\n", e.what());
+        }
+    }
+
+    const Args args_;
+    const bool live_;
+    dexmon::Config cfg_;
+    dexmon::ArmModel model_;
+    std::unique_ptr<dexmon::can::FrameSource> src_;
+    dexmon::publish::LatencyWindow latency_;
+    std::unique_ptr<dexmon::publish::Recorder> rec_;
+    std::unique_ptr<dexmon::publish::LcmPublisher> pub_;
+    std::unique_ptr<dexmon::daemon::EvaluatorModel> evaluator_;
+    StderrLog log_;
+    std::unique_ptr<dexmon::daemon::Core> core_;
+    std::unique_ptr<dexmond::Operations> ops_;
+};
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    Daemon d(parse_args(argc, argv));
+    install_signals(); // a stop or reload asked for during the start waits for the loop
+    try {
+        d.start();
+    } catch (const StartError& e) {
+        std::fprintf(stderr, "dexmond: %s\n", e.what.c_str());
+        return e.status;
+    }
+    d.run();
+    return d.stop();
 }
