@@ -165,77 +165,101 @@ std::ofstream open_out(const std::string& path)
 
 // ---- files ----
 
+// study.csv: the grid, a row per oil, posture and pressure.
+void write_grid(const std::string& dir, const StudyResult& r)
+{
+    auto f = open_out(dir + "/study.csv");
+    f << "oil,posture,pressure_mpa,depth_m,nu_cst,mu_pa_s,nu_extrapolated,i_mean_m,"
+         "dis1_m,dis2_m,dis3_m,a1_m_s2,a2_m_s2,a3_m_s2,v1_m_s,v2_m_s,v3_m_s\n";
+    for (const Point& p : r.grid) {
+        f << p.oil << ',' << p.posture << ',' << p.pressure_mpa << ',' << p.depth_m << ',' << p.nu_cst << ','
+          << p.mu_pa_s << ',' << (p.nu_extrapolated ? 1 : 0) << ',' << p.i_mean_m;
+        for (int i = 0; i < 3; ++i) f << ',' << p.dis_m[i];
+        for (int i = 0; i < 3; ++i) f << ',' << p.axes_m_s2[i];
+        for (int i = 0; i < 3; ++i) f << ',' << p.v_max_m_s[i];
+        f << '\n';
+    }
+}
+
+// viscosity_sweep.csv: I_mean against a constant viscosity.
+void write_sweep(const std::string& dir, const StudyResult& r)
+{
+    auto f = open_out(dir + "/viscosity_sweep.csv");
+    f << "oil,posture,nu_cst,mu_pa_s,i_mean_m\n";
+    for (const Point& p : r.sweep)
+        f << r.sweep_oil << ',' << p.posture << ',' << p.nu_cst << ',' << p.mu_pa_s << ',' << p.i_mean_m << '\n';
+}
+
+// ellipsoids.json: the ellipsoids by depth.
+void write_ellipsoids(const std::string& dir, const StudyResult& r)
+{
+    auto f = open_out(dir + "/ellipsoids.json");
+    f << "[\n";
+    for (size_t k = 0; k < r.ellipsoids.size(); ++k) {
+        const EllipsoidCase& e = r.ellipsoids[k];
+        auto vec = [&](const Vec3& v) {
+            std::ostringstream s;
+            s << std::setprecision(10) << '[' << v[0] << ", " << v[1] << ", " << v[2] << ']';
+            return s.str();
+        };
+        f << "  {\"label\": \"" << e.label << "\", \"oil\": \"" << e.oil << "\", \"posture\": \"" << e.posture
+          << "\", \"depth_m\": " << e.depth_m << ", \"pressure_mpa\": " << e.pressure_mpa
+          << ", \"i_mean_m\": " << e.i_mean_m << ",\n   \"axes_m_s2\": " << vec(e.axes_m_s2)
+          << ", \"dis_m\": " << vec(e.dis_m) << ", \"v_max_m_s\": " << vec(e.v_max_m_s)
+          << ", \"centre_m_s2\": " << vec(e.centre_m_s2) << ",\n   \"axis_dirs\": [" << vec(e.axis_dirs.col(0)) << ", "
+          << vec(e.axis_dirs.col(1)) << ", " << vec(e.axis_dirs.col(2)) << "]}"
+          << (k + 1 < r.ellipsoids.size() ? "," : "") << '\n';
+    }
+    f << "]\n";
+}
+
+// table2.csv: the paper's Table 2 against dexmon.
+void write_table2(const std::string& dir, const StudyResult& r)
+{
+    auto f = open_out(dir + "/table2.csv");
+    f << "depth_m,pressure_mpa,oil,posture,paper_m,dexmon_m,error_m\n";
+    for (const Table2Row& t : r.table2)
+        f << t.paper.depth_m << ',' << t.pressure_mpa << ',' << t.oil << ',' << t.posture << ',' << t.paper.paper_m
+          << ',' << t.dexmon_m << ',' << t.error_m() << '\n';
+}
+
+// ranking.csv: the oils ranked.
+void write_ranking(const std::string& dir, const StudyResult& r)
+{
+    auto f = open_out(dir + "/ranking.csv");
+    f << "rank,oil,mean_i_m,min_i_m,ref_pressure_mpa,ref_i_m,dry_i_m,ref_loss_pct,mean_loss_pct,"
+         "nu_min_cst,nu_max_cst,barus_alpha_per_mpa\n";
+    for (const OilScore& s : r.ranking)
+        f << s.rank << ',' << s.oil << ',' << s.mean_i_m << ',' << s.min_i_m << ',' << s.ref_pressure_mpa << ','
+          << s.ref_i_m << ',' << s.dry_i_m << ',' << s.ref_loss_pct << ',' << s.mean_loss_pct << ',' << s.nu_min_cst
+          << ',' << s.nu_max_cst << ',' << s.barus_alpha_per_mpa << '\n';
+}
+
+// summary.json: the recommendation, the ranking and Table 2.
+void write_summary(const std::string& dir, const StudyResult& r, const Config& cfg)
+{
+    auto f = open_out(dir + "/summary.json");
+    f << "{\"config\": \"" << cfg.source_path << "\", \"recommended\": \"" << r.ranking.front().oil
+      << "\",\n \"ranking\": [";
+    for (size_t k = 0; k < r.ranking.size(); ++k) f << (k ? ", " : "") << '"' << r.ranking[k].oil << '"';
+    f << "],\n \"table2\": [";
+    for (size_t k = 0; k < r.table2.size(); ++k) {
+        const Table2Row& t = r.table2[k];
+        f << (k ? ",\n   " : "") << "{\"depth_m\": " << t.paper.depth_m << ", \"oil\": \"" << t.oil
+          << "\", \"paper_m\": " << t.paper.paper_m << ", \"dexmon_m\": " << t.dexmon_m << "}";
+    }
+    f << "]}\n";
+}
+
 void write_files(const Args& a, const StudyResult& r, const Config& cfg)
 {
     make_dirs(a.out);
-    {
-        auto f = open_out(a.out + "/study.csv");
-        f << "oil,posture,pressure_mpa,depth_m,nu_cst,mu_pa_s,nu_extrapolated,i_mean_m,"
-             "dis1_m,dis2_m,dis3_m,a1_m_s2,a2_m_s2,a3_m_s2,v1_m_s,v2_m_s,v3_m_s\n";
-        for (const Point& p : r.grid) {
-            f << p.oil << ',' << p.posture << ',' << p.pressure_mpa << ',' << p.depth_m << ',' << p.nu_cst << ','
-              << p.mu_pa_s << ',' << (p.nu_extrapolated ? 1 : 0) << ',' << p.i_mean_m;
-            for (int i = 0; i < 3; ++i) f << ',' << p.dis_m[i];
-            for (int i = 0; i < 3; ++i) f << ',' << p.axes_m_s2[i];
-            for (int i = 0; i < 3; ++i) f << ',' << p.v_max_m_s[i];
-            f << '\n';
-        }
-    }
-    {
-        auto f = open_out(a.out + "/viscosity_sweep.csv");
-        f << "oil,posture,nu_cst,mu_pa_s,i_mean_m\n";
-        for (const Point& p : r.sweep)
-            f << r.sweep_oil << ',' << p.posture << ',' << p.nu_cst << ',' << p.mu_pa_s << ',' << p.i_mean_m << '\n';
-    }
-    {
-        auto f = open_out(a.out + "/ellipsoids.json");
-        f << "[\n";
-        for (size_t k = 0; k < r.ellipsoids.size(); ++k) {
-            const EllipsoidCase& e = r.ellipsoids[k];
-            auto vec = [&](const Vec3& v) {
-                std::ostringstream s;
-                s << std::setprecision(10) << '[' << v[0] << ", " << v[1] << ", " << v[2] << ']';
-                return s.str();
-            };
-            f << "  {\"label\": \"" << e.label << "\", \"oil\": \"" << e.oil << "\", \"posture\": \"" << e.posture
-              << "\", \"depth_m\": " << e.depth_m << ", \"pressure_mpa\": " << e.pressure_mpa
-              << ", \"i_mean_m\": " << e.i_mean_m << ",\n   \"axes_m_s2\": " << vec(e.axes_m_s2)
-              << ", \"dis_m\": " << vec(e.dis_m) << ", \"v_max_m_s\": " << vec(e.v_max_m_s)
-              << ", \"centre_m_s2\": " << vec(e.centre_m_s2) << ",\n   \"axis_dirs\": [" << vec(e.axis_dirs.col(0))
-              << ", " << vec(e.axis_dirs.col(1)) << ", " << vec(e.axis_dirs.col(2)) << "]}"
-              << (k + 1 < r.ellipsoids.size() ? "," : "") << '\n';
-        }
-        f << "]\n";
-    }
-    {
-        auto f = open_out(a.out + "/table2.csv");
-        f << "depth_m,pressure_mpa,oil,posture,paper_m,dexmon_m,error_m\n";
-        for (const Table2Row& t : r.table2)
-            f << t.paper.depth_m << ',' << t.pressure_mpa << ',' << t.oil << ',' << t.posture << ',' << t.paper.paper_m
-              << ',' << t.dexmon_m << ',' << t.error_m() << '\n';
-    }
-    {
-        auto f = open_out(a.out + "/ranking.csv");
-        f << "rank,oil,mean_i_m,min_i_m,ref_pressure_mpa,ref_i_m,dry_i_m,ref_loss_pct,mean_loss_pct,"
-             "nu_min_cst,nu_max_cst,barus_alpha_per_mpa\n";
-        for (const OilScore& s : r.ranking)
-            f << s.rank << ',' << s.oil << ',' << s.mean_i_m << ',' << s.min_i_m << ',' << s.ref_pressure_mpa << ','
-              << s.ref_i_m << ',' << s.dry_i_m << ',' << s.ref_loss_pct << ',' << s.mean_loss_pct << ',' << s.nu_min_cst
-              << ',' << s.nu_max_cst << ',' << s.barus_alpha_per_mpa << '\n';
-    }
-    {
-        auto f = open_out(a.out + "/summary.json");
-        f << "{\"config\": \"" << cfg.source_path << "\", \"recommended\": \"" << r.ranking.front().oil
-          << "\",\n \"ranking\": [";
-        for (size_t k = 0; k < r.ranking.size(); ++k) f << (k ? ", " : "") << '"' << r.ranking[k].oil << '"';
-        f << "],\n \"table2\": [";
-        for (size_t k = 0; k < r.table2.size(); ++k) {
-            const Table2Row& t = r.table2[k];
-            f << (k ? ",\n   " : "") << "{\"depth_m\": " << t.paper.depth_m << ", \"oil\": \"" << t.oil
-              << "\", \"paper_m\": " << t.paper.paper_m << ", \"dexmon_m\": " << t.dexmon_m << "}";
-        }
-        f << "]}\n";
-    }
+    write_grid(a.out, r);
+    write_sweep(a.out, r);
+    write_ellipsoids(a.out, r);
+    write_table2(a.out, r);
+    write_ranking(a.out, r);
+    write_summary(a.out, r, cfg);
 }
 
 // ---- printing ----

@@ -132,34 +132,39 @@ std::vector<PaperRow> load_paper_table2(const std::string& csv_path)
     return rows;
 }
 
-StudyResult run_study(const ArmModel& model, const Config& cfg, const StudySpec& spec,
-                      const std::vector<PaperRow>& paper)
-{
-    if (spec.oils.empty()) throw bad("--oils: empty");
-    if (spec.postures.empty()) throw bad("--postures: empty");
-    if (spec.pressures_mpa.empty()) throw bad("--pressure: empty");
-    StudyResult res;
-    const double mpa_per_m = cfg.depth.mpa_per_m;
+namespace {
 
-    // The grid (paper Fig. 8).
+OilTable dry_table()
+{
+    OilTable dry;
+    dry.n = 1;
+    dry.dry = true;
+    return dry;
+}
+
+// The grid (paper Fig. 8): I_mean of every oil at every posture and pressure.
+void grid(const ArmModel& model, const Config& cfg, const StudySpec& spec, StudyResult& res)
+{
     for (const std::string& oil : spec.oils) {
         Evaluator ev = evaluator_for(model, cfg, make_oil_table(oil_config(cfg, oil)));
         for (const Posture& post : spec.postures)
             for (double p : spec.pressures_mpa)
                 res.grid.push_back(to_point(oil, post, p, eval_at(ev, post, p, spec.oil_temp_c)));
     }
+}
 
-    // Dry ceiling per posture ("none", or nu = 0 if the config has no such oil).
-    OilTable dry;
-    dry.n = 1;
-    dry.dry = true;
+// The dry ceiling per posture ("none", or nu = 0 if the config has no such oil).
+std::vector<double> dry_ceiling(const ArmModel& model, const Config& cfg, const StudySpec& spec)
+{
     std::vector<double> dry_i;
-    {
-        Evaluator ev = evaluator_for(model, cfg, dry);
-        for (const Posture& post : spec.postures) dry_i.push_back(eval_at(ev, post, 0, spec.oil_temp_c).i_mean_m);
-    }
+    Evaluator ev = evaluator_for(model, cfg, dry_table());
+    for (const Posture& post : spec.postures) dry_i.push_back(eval_at(ev, post, 0, spec.oil_temp_c).i_mean_m);
+    return dry_i;
+}
 
-    // Constant-viscosity sweep with the config oil's density (paper Fig. 6).
+// The constant-viscosity sweep with the config oil's density (paper Fig. 6).
+void viscosity_sweep(const ArmModel& model, const Config& cfg, const StudySpec& spec, StudyResult& res)
+{
     res.sweep_oil = cfg.oil;
     const OilConfig& base = oil_config(cfg, cfg.oil);
     for (const Posture& post : spec.postures)
@@ -174,76 +179,104 @@ StudyResult run_study(const ArmModel& model, const Config& cfg, const StudySpec&
             pt.nu_cst = nu;
             res.sweep.push_back(pt);
         }
+}
 
-    // Ellipsoids by depth (paper Fig. 5): no oil at the first depth, then the config's oil.
-    {
-        const Posture& post = spec.postures.front();
-        Evaluator ev_dry = evaluator_for(model, cfg, dry);
-        Evaluator ev_oil = evaluator_for(model, cfg, make_oil_table(base));
-        for (size_t k = 0; k <= spec.ellipsoid_depths_m.size(); ++k) {
-            if (spec.ellipsoid_depths_m.empty()) break;
-            const bool oil = k > 0;
-            const double depth = spec.ellipsoid_depths_m[oil ? k - 1 : 0];
-            const double p = depth * mpa_per_m;
-            const EvalResult r = eval_at(oil ? ev_oil : ev_dry, post, p, spec.oil_temp_c);
-            std::ostringstream label;
-            label << depth << " m, " << (oil ? cfg.oil : std::string("no oil"));
-            res.ellipsoids.push_back({label.str(), oil ? cfg.oil : "none", post.name, depth, p, r.i_mean_m, r.axes_m_s2,
-                                      r.dis_m, r.v_max_m_s, r.centre_m_s2, r.axis_dirs});
-        }
+// The ellipsoids by depth (paper Fig. 5): no oil at the first depth, then the config's oil.
+void ellipsoids(const ArmModel& model, const Config& cfg, const StudySpec& spec, StudyResult& res)
+{
+    if (spec.ellipsoid_depths_m.empty()) return;
+    const Posture& post = spec.postures.front();
+    Evaluator ev_dry = evaluator_for(model, cfg, dry_table());
+    Evaluator ev_oil = evaluator_for(model, cfg, make_oil_table(oil_config(cfg, cfg.oil)));
+    for (size_t k = 0; k <= spec.ellipsoid_depths_m.size(); ++k) {
+        const bool oil = k > 0;
+        const double depth = spec.ellipsoid_depths_m[oil ? k - 1 : 0];
+        const double p = depth * cfg.depth.mpa_per_m;
+        const EvalResult r = eval_at(oil ? ev_oil : ev_dry, post, p, spec.oil_temp_c);
+        std::ostringstream label;
+        label << depth << " m, " << (oil ? cfg.oil : std::string("no oil"));
+        res.ellipsoids.push_back({label.str(), oil ? cfg.oil : "none", post.name, depth, p, r.i_mean_m, r.axes_m_s2,
+                                  r.dis_m, r.v_max_m_s, r.centre_m_s2, r.axis_dirs});
     }
+}
 
-    // Table 2: paper against dexmon at the first posture.
-    {
-        const Posture& post = spec.postures.front();
-        Evaluator ev_dry = evaluator_for(model, cfg, dry);
-        Evaluator ev_oil = evaluator_for(model, cfg, make_oil_table(base));
-        for (const PaperRow& row : paper) {
-            const double p = row.depth_m * mpa_per_m;
-            const EvalResult r = eval_at(row.oil ? ev_oil : ev_dry, post, p, spec.oil_temp_c);
-            res.table2.push_back({row, row.oil ? cfg.oil : "none", post.name, p, r.i_mean_m});
-        }
+// Table 2: the paper against dexmon at the first posture.
+void table2(const ArmModel& model, const Config& cfg, const StudySpec& spec, const std::vector<PaperRow>& paper,
+            StudyResult& res)
+{
+    const Posture& post = spec.postures.front();
+    Evaluator ev_dry = evaluator_for(model, cfg, dry_table());
+    Evaluator ev_oil = evaluator_for(model, cfg, make_oil_table(oil_config(cfg, cfg.oil)));
+    for (const PaperRow& row : paper) {
+        const double p = row.depth_m * cfg.depth.mpa_per_m;
+        const EvalResult r = eval_at(row.oil ? ev_oil : ev_dry, post, p, spec.oil_temp_c);
+        res.table2.push_back({row, row.oil ? cfg.oil : "none", post.name, p, r.i_mean_m});
     }
+}
 
-    // Ranking: mean I_mean over the range (averaged over postures), then I_mean at depth.
+// One oil's score from the grid: its I_mean against pressure averaged over the postures.
+OilScore score(const Config& cfg, const StudySpec& spec, const StudyResult& res, const std::string& oil, double ref_p,
+               double dry_mean)
+{
+    const double n_post = static_cast<double>(spec.postures.size());
+    OilScore s;
+    s.oil = oil;
+    s.ref_pressure_mpa = ref_p;
+    s.dry_i_m = dry_mean;
+    s.min_i_m = INFINITY;
+    s.nu_min_cst = INFINITY;
+    s.nu_max_cst = 0;
+    std::vector<double> by_p(spec.pressures_mpa.size(), 0.0);
+    for (const Point& pt : res.grid) {
+        if (pt.oil != oil) continue;
+        const size_t k =
+            static_cast<size_t>(std::find(spec.pressures_mpa.begin(), spec.pressures_mpa.end(), pt.pressure_mpa) -
+                                spec.pressures_mpa.begin());
+        by_p[k] += pt.i_mean_m / n_post;
+        s.nu_min_cst = std::min(s.nu_min_cst, pt.nu_cst);
+        s.nu_max_cst = std::max(s.nu_max_cst, pt.nu_cst);
+    }
+    for (size_t k = 0; k < by_p.size(); ++k) {
+        s.mean_i_m += by_p[k] / static_cast<double>(by_p.size());
+        s.min_i_m = std::min(s.min_i_m, by_p[k]);
+        if (spec.pressures_mpa[k] == ref_p) s.ref_i_m = by_p[k];
+    }
+    s.ref_loss_pct = dry_mean > 0 ? 100.0 * (1.0 - s.ref_i_m / dry_mean) : 0;
+    s.mean_loss_pct = dry_mean > 0 ? 100.0 * (1.0 - s.mean_i_m / dry_mean) : 0;
+    s.barus_alpha_per_mpa = barus_fit(make_oil_table(oil_config(cfg, oil))).alpha_per_mpa;
+    return s;
+}
+
+// The ranking: mean I_mean over the range (averaged over postures), then I_mean at depth.
+void ranking(const Config& cfg, const StudySpec& spec, const std::vector<double>& dry_i, StudyResult& res)
+{
     double ref_p = spec.pressures_mpa.front();
     for (double p : spec.pressures_mpa)
         if (std::fabs(p - spec.ref_pressure_mpa) < std::fabs(ref_p - spec.ref_pressure_mpa)) ref_p = p;
-    const double n_post = static_cast<double>(spec.postures.size());
     double dry_mean = 0;
-    for (double d : dry_i) dry_mean += d / n_post;
-    for (const std::string& oil : spec.oils) {
-        OilScore s;
-        s.oil = oil;
-        s.ref_pressure_mpa = ref_p;
-        s.dry_i_m = dry_mean;
-        s.min_i_m = INFINITY;
-        s.nu_min_cst = INFINITY;
-        s.nu_max_cst = 0;
-        std::vector<double> by_p(spec.pressures_mpa.size(), 0.0);
-        for (const Point& pt : res.grid) {
-            if (pt.oil != oil) continue;
-            const size_t k =
-                static_cast<size_t>(std::find(spec.pressures_mpa.begin(), spec.pressures_mpa.end(), pt.pressure_mpa) -
-                                    spec.pressures_mpa.begin());
-            by_p[k] += pt.i_mean_m / n_post;
-            s.nu_min_cst = std::min(s.nu_min_cst, pt.nu_cst);
-            s.nu_max_cst = std::max(s.nu_max_cst, pt.nu_cst);
-        }
-        for (size_t k = 0; k < by_p.size(); ++k) {
-            s.mean_i_m += by_p[k] / static_cast<double>(by_p.size());
-            s.min_i_m = std::min(s.min_i_m, by_p[k]);
-            if (spec.pressures_mpa[k] == ref_p) s.ref_i_m = by_p[k];
-        }
-        s.ref_loss_pct = dry_mean > 0 ? 100.0 * (1.0 - s.ref_i_m / dry_mean) : 0;
-        s.mean_loss_pct = dry_mean > 0 ? 100.0 * (1.0 - s.mean_i_m / dry_mean) : 0;
-        s.barus_alpha_per_mpa = barus_fit(make_oil_table(oil_config(cfg, oil))).alpha_per_mpa;
-        res.ranking.push_back(s);
-    }
+    for (double d : dry_i) dry_mean += d / static_cast<double>(spec.postures.size());
+    for (const std::string& oil : spec.oils) res.ranking.push_back(score(cfg, spec, res, oil, ref_p, dry_mean));
     std::stable_sort(res.ranking.begin(), res.ranking.end(), [](const OilScore& a, const OilScore& b) {
         return a.mean_i_m != b.mean_i_m ? a.mean_i_m > b.mean_i_m : a.ref_i_m > b.ref_i_m;
     });
     for (size_t k = 0; k < res.ranking.size(); ++k) res.ranking[k].rank = static_cast<int>(k) + 1;
+}
+
+} // namespace
+
+StudyResult run_study(const ArmModel& model, const Config& cfg, const StudySpec& spec,
+                      const std::vector<PaperRow>& paper)
+{
+    if (spec.oils.empty()) throw bad("--oils: empty");
+    if (spec.postures.empty()) throw bad("--postures: empty");
+    if (spec.pressures_mpa.empty()) throw bad("--pressure: empty");
+    StudyResult res;
+    grid(model, cfg, spec, res);
+    const std::vector<double> dry_i = dry_ceiling(model, cfg, spec);
+    viscosity_sweep(model, cfg, spec, res);
+    ellipsoids(model, cfg, spec, res);
+    table2(model, cfg, spec, paper, res);
+    ranking(cfg, spec, dry_i, res);
     return res;
 }
 
