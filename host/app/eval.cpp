@@ -172,53 +172,48 @@ void print_text(const Run& x)
     for (const std::string& w : x.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
-int run_eval(int argc, char** argv)
+// The configuration of --config (or $DEXMON_CONFIG, or the shipped one) with the options'
+// overrides, validated again.
+Config configure(const EvalArgs& a, std::string& path)
 {
-    Run x;
-    x.args = parse_eval_args(argc, argv);
-    if (x.args.help) {
-        std::fputs(kEvalUsage, stdout);
-        return 0;
-    }
-    std::string path = x.args.config_path;
+    path = a.config_path;
     if (path.empty()) {
         const char* env = std::getenv("DEXMON_CONFIG");
         path = (env && *env) ? env : DEXMON_CONFIG_DEFAULT;
     }
-    x.cfg = load_config(path);
-    if (x.args.oil) {
-        if (!x.cfg.oils.count(*x.args.oil)) {
+    Config cfg = load_config(path);
+    if (a.oil) {
+        if (!cfg.oils.count(*a.oil)) {
             std::string names;
-            for (const auto& kv : x.cfg.oils) names += (names.empty() ? "" : ", ") + kv.first;
-            throw ConfigError("dexmon eval: --oil: '" + *x.args.oil + "' is not one of the oils of " + path + " (" +
-                              names + ")");
+            for (const auto& kv : cfg.oils) names += (names.empty() ? "" : ", ") + kv.first;
+            throw ConfigError("dexmon eval: --oil: '" + *a.oil + "' is not one of the oils of " + path + " (" + names +
+                              ")");
         }
-        x.cfg.oil = *x.args.oil;
+        cfg.oil = *a.oil;
     }
-    if (x.args.oil_temp_c) x.cfg.oil_temperature.correction = true;
-    if (x.args.speed_mode) x.cfg.speed_mode = *x.args.speed_mode == "limit" ? SpeedMode::limit : SpeedMode::measured;
-    validate(x.cfg);
-    const ArmModel model = load_arm_model(x.cfg.urdf_path, x.cfg);
-    Evaluator ev(model, x.cfg);
+    if (a.oil_temp_c) cfg.oil_temperature.correction = true;
+    if (a.speed_mode) cfg.speed_mode = *a.speed_mode == "limit" ? SpeedMode::limit : SpeedMode::measured;
+    validate(cfg);
+    return cfg;
+}
+
+EvalInput input_of(const EvalArgs& a, const Config& cfg)
+{
+    EvalInput in;
     for (int j = 0; j < kJoints; ++j) {
-        x.in.q_rad[j] = x.args.q_deg[j] * M_PI / 180.0;
-        x.in.qd_rad_s[j] = x.args.qd_rad_s[j];
-        x.in.qdd_rad_s2[j] = x.args.qdd_rad_s2[j];
+        in.q_rad[j] = a.q_deg[j] * M_PI / 180.0;
+        in.qd_rad_s[j] = a.qd_rad_s[j];
+        in.qdd_rad_s2[j] = a.qdd_rad_s2[j];
     }
-    x.in.pressure_pa = x.args.pressure_mpa * 1e6;
-    x.in.viscosity_factor = x.args.viscosity_factor;
-    x.in.oil_temp_c = x.args.oil_temp_c ? *x.args.oil_temp_c : x.cfg.oil_temperature.t_ref_c;
-    ev.evaluate(x.in, x.r);
-    if (x.r.numeric_fault) {
-        // never a wrong number printed as a result: the state passed every range check, but the
-        // model's result is not finite or not physical there
-        std::fprintf(stderr,
-                     "dexmon eval: invalid: %s is not finite or not physical at this state (config %s); "
-                     "no result printed\n",
-                     unsound_quantity(x.r), path.c_str());
-        return 1;
-    }
-    x.barus = barus_fit(ev.params().oil);
+    in.pressure_pa = a.pressure_mpa * 1e6;
+    in.viscosity_factor = a.viscosity_factor;
+    in.oil_temp_c = a.oil_temp_c ? *a.oil_temp_c : cfg.oil_temperature.t_ref_c;
+    return in;
+}
+
+// What the result says besides its numbers: joints outside their limits, an oil table left.
+void warnings(Run& x, const ArmModel& model, const OilTable& t)
+{
     for (int j = 0; j < kJoints; ++j)
         if (x.r.out_of_limits & (1u << j)) {
             x.out_of_limits.push_back(j + 1);
@@ -231,7 +226,6 @@ int run_eval(int argc, char** argv)
             x.warnings.push_back(b);
         }
     if (x.r.nu_extrapolated) {
-        const OilTable& t = ev.params().oil;
         char b[200];
         std::snprintf(b, sizeof b,
                       "pressure %.6g MPa is outside the %s table [%.6g, %.6g] MPa "
@@ -240,6 +234,33 @@ int run_eval(int argc, char** argv)
                       x.args.pressure_mpa < t.p_mpa[0] ? "clamped" : "extrapolated");
         x.warnings.push_back(b);
     }
+}
+
+int run_eval(int argc, char** argv)
+{
+    Run x;
+    x.args = parse_eval_args(argc, argv);
+    if (x.args.help) {
+        std::fputs(kEvalUsage, stdout);
+        return 0;
+    }
+    std::string path;
+    x.cfg = configure(x.args, path);
+    const ArmModel model = load_arm_model(x.cfg.urdf_path, x.cfg);
+    Evaluator ev(model, x.cfg);
+    x.in = input_of(x.args, x.cfg);
+    ev.evaluate(x.in, x.r);
+    if (x.r.numeric_fault) {
+        // never a wrong number printed as a result: the state passed every range check, but the
+        // model's result is not finite or not physical there
+        std::fprintf(stderr,
+                     "dexmon eval: invalid: %s is not finite or not physical at this state (config %s); "
+                     "no result printed\n",
+                     unsound_quantity(x.r), path.c_str());
+        return 1;
+    }
+    x.barus = barus_fit(ev.params().oil);
+    warnings(x, model, ev.params().oil);
     if (x.args.json)
         print_json(x);
     else
