@@ -143,97 +143,15 @@ private:
 
     size_t read_batch(Frame* out, size_t max, int timeout_ms)
     {
-        if (fd_ < 0) {
-            int64_t now = mono_us();
-            if (now >= retry_at_us_) {
-                if (try_open(false)) {
-                    ++stats_.reopens;
-                    std::fprintf(stderr, "dexmond: %s: interface up, socket reopened (%lld reopens)\n", iface_.c_str(),
-                                 (long long)stats_.reopens);
-                } else {
-                    schedule_retry();
-                }
-            }
-            if (fd_ < 0) {
-                int64_t wait = retry_at_us_ - mono_us();
-                int64_t cap = int64_t(timeout_ms) * 1000;
-                if (wait > cap) wait = cap;
-                if (wait > 0) {
-                    timespec ts{time_t(wait / 1000000), long(wait % 1000000) * 1000};
-                    nanosleep(&ts, nullptr);
-                }
-                return 0;
-            }
-        }
-        pollfd p{fd_, POLLIN, 0};
-        int pr = poll(&p, 1, backlog_ ? 0 : timeout_ms);
-        if (pr <= 0) {
-            if (pr == 0) {
-                backlog_ = false;
-                drained_us_ = wall_us(); // nothing queued at the end of the wait
-                if (lost_why_) return link_lost(lost_why_), 0;
-                idle_check();
-            }
-            return 0;
-        }
+        if (fd_ < 0 && !reopen(timeout_ms)) return 0;
+        if (!readable(timeout_ms)) return 0;
         if (max > kBatch) max = kBatch;
-        for (unsigned i = 0; i < max; ++i) {
-            msgs_[i].msg_hdr.msg_control = ctrl_[i];
-            msgs_[i].msg_hdr.msg_controllen = sizeof ctrl_[i];
-            msgs_[i].msg_hdr.msg_flags = 0;
-        }
-        int64_t asked_us = wall_us();
-        int n = recvmmsg(fd_, msgs_, unsigned(max), MSG_DONTWAIT, nullptr);
-        if (n < 0) {
-            int e = errno;
-            backlog_ = false;
-            drained_us_ = asked_us;
-            if (e == EINTR) return 0;
-            if (e == EAGAIN || e == EWOULDBLOCK) {
-                if (lost_why_) link_lost(lost_why_); // the queue is drained
-                return 0;
-            }
-            if ((e == ENETDOWN || e == ENODEV || e == ENXIO) && !lost_why_) {
-                // The kernel reports the down once and keeps the frames received before it:
-                // they are read first, then the socket is closed (nothing the bus carried to
-                // this host is lost to the reopen).
-                lost_why_ = e == ENETDOWN ? "interface down (ENETDOWN)" : "interface gone (ENODEV)";
-                backlog_ = true;
-            } else if (e == ENETDOWN || e == ENODEV || e == ENXIO) {
-                link_lost(lost_why_);
-            } else {
-                std::fprintf(stderr, "dexmond: %s: recvmmsg: %s\n", iface_.c_str(), std::strerror(e));
-                link_lost("socket error");
-            }
-            return 0;
-        }
+        const int64_t asked_us = wall_us();
+        const int n = receive(unsigned(max), asked_us);
+        if (n <= 0) return 0;
         for (int i = 0; i < n; ++i) {
-            if (msgs_[i].msg_len != sizeof(can_frame)) continue; // not classic CAN
-            const can_frame& cf = frames_[i];
             Frame f;
-            if (cf.can_id & CAN_RTR_FLAG) continue;
-            f.is_error = cf.can_id & CAN_ERR_FLAG;
-            f.is_extended = !f.is_error && (cf.can_id & CAN_EFF_FLAG);
-            f.id = f.is_error      ? (cf.can_id & CAN_ERR_MASK)
-                   : f.is_extended ? (cf.can_id & CAN_EFF_MASK)
-                                   : (cf.can_id & CAN_SFF_MASK);
-            f.dlc = cf.can_dlc > 8 ? 8 : cf.can_dlc;
-            std::memcpy(f.data, cf.data, f.dlc);
-            f.rx_us = 0;
-            for (cmsghdr* c = CMSG_FIRSTHDR(&msgs_[i].msg_hdr); c; c = CMSG_NXTHDR(&msgs_[i].msg_hdr, c)) {
-                if (c->cmsg_level != SOL_SOCKET) continue;
-                if (c->cmsg_type == SCM_TIMESTAMPNS) {
-                    timespec ts;
-                    std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-                    f.rx_us = int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-                } else if (c->cmsg_type == SO_RXQ_OVFL) {
-                    uint32_t d;
-                    std::memcpy(&d, CMSG_DATA(c), sizeof d);
-                    stats_.kernel_drops = drops_base_ + int64_t(d);
-                }
-            }
-            f.rx_us = f.rx_us == 0 ? wall_us() : f.rx_us - steps_.bridged_us();
-            guard_.push(f, ++pushed_);
+            if (frame_of(i, f)) guard_.push(f, ++pushed_);
         }
         // A full batch may leave frames queued: until a batch comes back short, "now" is the
         // newest frame read, so no deadline overtakes a frame still in the socket.
@@ -241,6 +159,109 @@ private:
         if (!backlog_) drained_us_ = asked_us;
         last_rx_mono_us_ = mono_us();
         return deliver(out, max);
+    }
+
+    // The link is down: try to reopen it when its retry is due, else wait (at most the
+    // caller's timeout) for that time. True once the socket is open again.
+    bool reopen(int timeout_ms)
+    {
+        if (mono_us() >= retry_at_us_) {
+            if (try_open(false)) {
+                ++stats_.reopens;
+                std::fprintf(stderr, "dexmond: %s: interface up, socket reopened (%lld reopens)\n", iface_.c_str(),
+                             (long long)stats_.reopens);
+                return true;
+            }
+            schedule_retry();
+        }
+        int64_t wait = retry_at_us_ - mono_us();
+        const int64_t cap = int64_t(timeout_ms) * 1000;
+        if (wait > cap) wait = cap;
+        if (wait > 0) util::sleep_us(wait);
+        return false;
+    }
+
+    // Waits for frames (not while a backlog is being read); false when none came, after the
+    // idle checks and a link loss the drained queue was waiting for.
+    bool readable(int timeout_ms)
+    {
+        pollfd p{fd_, POLLIN, 0};
+        const int pr = poll(&p, 1, backlog_ ? 0 : timeout_ms);
+        if (pr > 0) return true;
+        if (pr == 0) {
+            backlog_ = false;
+            drained_us_ = wall_us(); // nothing queued at the end of the wait
+            if (lost_why_) {
+                link_lost(lost_why_);
+                return false;
+            }
+            idle_check();
+        }
+        return false;
+    }
+
+    // recvmmsg of up to max frames; the count, or 0 after handling what the socket said.
+    int receive(unsigned max, int64_t asked_us)
+    {
+        for (unsigned i = 0; i < max; ++i) {
+            msgs_[i].msg_hdr.msg_control = ctrl_[i];
+            msgs_[i].msg_hdr.msg_controllen = sizeof ctrl_[i];
+            msgs_[i].msg_hdr.msg_flags = 0;
+        }
+        const int n = recvmmsg(fd_, msgs_, max, MSG_DONTWAIT, nullptr);
+        if (n >= 0) return n;
+        const int e = errno;
+        backlog_ = false;
+        drained_us_ = asked_us;
+        if (e == EINTR) return 0;
+        if (e == EAGAIN || e == EWOULDBLOCK) {
+            if (lost_why_) link_lost(lost_why_); // the queue is drained
+            return 0;
+        }
+        if ((e == ENETDOWN || e == ENODEV || e == ENXIO) && !lost_why_) {
+            // The kernel reports the down once and keeps the frames received before it: they
+            // are read first, then the socket is closed (nothing the bus carried to this host
+            // is lost to the reopen).
+            lost_why_ = e == ENETDOWN ? "interface down (ENETDOWN)" : "interface gone (ENODEV)";
+            backlog_ = true;
+        } else if (e == ENETDOWN || e == ENODEV || e == ENXIO) {
+            link_lost(lost_why_);
+        } else {
+            std::fprintf(stderr, "dexmond: %s: recvmmsg: %s\n", iface_.c_str(), std::strerror(e));
+            link_lost("socket error");
+        }
+        return 0;
+    }
+
+    // Received frame i as a Frame stamped by the kernel (the kernel's drop counter taken
+    // along); false for what the monitor does not read (CAN FD, remote frames).
+    bool frame_of(int i, Frame& f)
+    {
+        if (msgs_[i].msg_len != sizeof(can_frame)) return false; // not classic CAN
+        const can_frame& cf = frames_[i];
+        if (cf.can_id & CAN_RTR_FLAG) return false;
+        f.is_error = cf.can_id & CAN_ERR_FLAG;
+        f.is_extended = !f.is_error && (cf.can_id & CAN_EFF_FLAG);
+        f.id = f.is_error      ? (cf.can_id & CAN_ERR_MASK)
+               : f.is_extended ? (cf.can_id & CAN_EFF_MASK)
+                               : (cf.can_id & CAN_SFF_MASK);
+        f.dlc = cf.can_dlc > 8 ? 8 : cf.can_dlc;
+        std::memcpy(f.data, cf.data, f.dlc);
+        f.rx_us = 0;
+        for (cmsghdr* c = CMSG_FIRSTHDR(&msgs_[i].msg_hdr); c; c = CMSG_NXTHDR(&msgs_[i].msg_hdr, c)) {
+            if (c->cmsg_level != SOL_SOCKET) continue;
+            if (c->cmsg_type == SCM_TIMESTAMPNS) {
+                timespec ts;
+                std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+                f.rx_us = int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+            } else if (c->cmsg_type == SO_RXQ_OVFL) {
+                uint32_t d;
+                std::memcpy(&d, CMSG_DATA(c), sizeof d);
+                stats_.kernel_drops = drops_base_ + int64_t(d);
+            }
+        }
+        f.rx_us = f.rx_us == 0 ? wall_us() : f.rx_us - steps_.bridged_us();
+        return true;
     }
 
     bool setopt(int level, int opt, const void* v, socklen_t len, const char* what, bool quiet = false)
