@@ -117,10 +117,21 @@ public:
         ArmModel m;
         m.urdf_path = file_;
         m.robot_name = urdf_.getName();
+        const std::vector<const urdf::Link*> path = chain();
+        walk(path, m);
+        for (int k = 0; k < kJoints; ++k) body_inertia(k, m);
+        m.quad_points = cfg_.hydrodynamics.quadrature_points;
+        gauss_legendre_01(m.quad_points, m.quad_s.data(), m.quad_w.data());
+        require_finite(m);
+        return m;
+    }
+
+    // The links from the root to the tool link: exactly 6 revolute (or continuous) joints
+    // and otherwise fixed ones, no cycle.
+    std::vector<const urdf::Link*> chain() const
+    {
         const urdf::LinkConstSharedPtr tool = urdf_.getLink(cfg_.tool_link);
         if (!tool) fail("no link '" + cfg_.tool_link + "' (the tool frame, tool_link in the YAML)");
-
-        // Path root -> tool.
         std::vector<const urdf::Link*> path;
         for (const urdf::Link* l = tool.get(); l;) {
             for (const urdf::Link* seen : path)
@@ -143,39 +154,22 @@ public:
         if (n_moving != kJoints)
             fail(std::to_string(n_moving) + " revolute joints between root link '" + path.front()->name + "' and '" +
                  cfg_.tool_link + "', needs exactly 6");
+        return path;
+    }
 
-        // Walk: T = pose of the current link in the current body (-1 = base/world).
+    // Down the chain: each moving joint starts a body (its placement, axis, limits); every
+    // link's rigid body is merged into the body that carries it. The tool frame at the end.
+    void walk(const std::vector<const urdf::Link*>& path, ArmModel& m)
+    {
         int body = -1;
-        Frame T;
+        Frame T; // the current link's pose in the current body (-1: the base, the world)
         for (size_t i = 0; i < path.size(); ++i) {
             const urdf::Link& link = *path[i];
             if (i > 0) {
                 const urdf::Joint& j = *link.parent_joint;
                 const Frame origin = T * to_frame(j.parent_to_joint_origin_transform);
                 if (moves(j)) {
-                    ++body;
-                    m.joint_R[body] = origin.R;
-                    m.joint_p_m[body] = origin.p;
-                    if (body > 0) m.seg_end_m[body - 1] = origin.p;
-                    // stableNorm: a huge finite component (1e308) must not overflow the norm to inf and
-                    // normalise the axis to zero (fuzz/README.md finding 7).
-                    const Vec3 ax(j.axis.x, j.axis.y, j.axis.z);
-                    const double ax_norm = ax.stableNorm();
-                    if (!(ax_norm > 1e-12)) fail("joint '" + j.name + "': zero axis");
-                    if (!std::isfinite(ax_norm)) fail("joint '" + j.name + "': axis is not finite");
-                    m.axis[body] = ax.stableNormalized();
-                    m.joint_names[body] = j.name;
-                    m.link_names[body] = link.name;
-                    if (j.type == urdf::Joint::CONTINUOUS || !j.limits) {
-                        m.q_min_rad[body] = -std::numeric_limits<double>::infinity();
-                        m.q_max_rad[body] = std::numeric_limits<double>::infinity();
-                    } else {
-                        if (!(j.limits->lower <= j.limits->upper))
-                            fail("joint '" + j.name + "': limit lower " + std::to_string(j.limits->lower) +
-                                 " is above upper " + std::to_string(j.limits->upper));
-                        m.q_min_rad[body] = j.limits->lower;
-                        m.q_max_rad[body] = j.limits->upper;
-                    }
+                    joint(j, link, origin, ++body, m);
                     T = Frame();
                 } else {
                     T = origin;
@@ -183,40 +177,65 @@ public:
             }
             add_rigid(link, T, body, path);
         }
-        // T is now the tool link's pose in body 5.
-        m.tool_R = T.R;
+        m.tool_R = T.R; // T is now the tool link's pose in body 5
         m.tool_p_m = T.p;
         m.seg_end_m[kJoints - 1] = T.p;
+    }
 
-        for (int k = 0; k < kJoints; ++k) {
-            Accum a = rigid_[k];
-            if (!(a.m > 0))
-                fail("link '" + m.link_names[k] + "' (moved by joint '" + m.joint_names[k] +
-                     "') has no mass: the inertia matrix would be singular");
-            if (cfg_.links.mass_kg) { // override: scale mass and inertia, keep the COM
-                const double s = (*cfg_.links.mass_kg)[k] / a.m;
-                a.m *= s;
-                a.mc *= s;
-                a.I_o *= s;
-            }
-            m.volume_m3[k] = cfg_.links.volume_m3[k];
-            m.cob_m[k] = link_com_[k].com();
-            m.radius_m[k] = cfg_.links.radius_m[k];
-            if (k == kJoints - 1) {
-                a.add(cfg_.payload.mass_kg, m.tool_p_m, Mat3::Zero());
-                const double v = m.volume_m3[k] + cfg_.payload.volume_m3;
-                if (v > 0) m.cob_m[k] = (m.volume_m3[k] * m.cob_m[k] + cfg_.payload.volume_m3 * m.tool_p_m) / v;
-                m.volume_m3[k] = v;
-            }
-            m.mass_kg[k] = a.m;
-            m.com_m[k] = a.com();
-            const Mat3 I = a.I_com();
-            m.inertia_com_kg_m2[k] = 0.5 * (I + I.transpose());
+    // Moving joint `body` at `origin` (in the body before it).
+    void joint(const urdf::Joint& j, const urdf::Link& link, const Frame& origin, int body, ArmModel& m) const
+    {
+        m.joint_R[body] = origin.R;
+        m.joint_p_m[body] = origin.p;
+        if (body > 0) m.seg_end_m[body - 1] = origin.p;
+        // stableNorm: a huge finite component (1e308) must not overflow the norm to inf and
+        // normalise the axis to zero (fuzz/README.md finding 7).
+        const Vec3 ax(j.axis.x, j.axis.y, j.axis.z);
+        const double ax_norm = ax.stableNorm();
+        if (!(ax_norm > 1e-12)) fail("joint '" + j.name + "': zero axis");
+        if (!std::isfinite(ax_norm)) fail("joint '" + j.name + "': axis is not finite");
+        m.axis[body] = ax.stableNormalized();
+        m.joint_names[body] = j.name;
+        m.link_names[body] = link.name;
+        if (j.type == urdf::Joint::CONTINUOUS || !j.limits) {
+            m.q_min_rad[body] = -std::numeric_limits<double>::infinity();
+            m.q_max_rad[body] = std::numeric_limits<double>::infinity();
+            return;
         }
-        m.quad_points = cfg_.hydrodynamics.quadrature_points;
-        gauss_legendre_01(m.quad_points, m.quad_s.data(), m.quad_w.data());
-        require_finite(m);
-        return m;
+        if (!(j.limits->lower <= j.limits->upper))
+            fail("joint '" + j.name + "': limit lower " + std::to_string(j.limits->lower) + " is above upper " +
+                 std::to_string(j.limits->upper));
+        m.q_min_rad[body] = j.limits->lower;
+        m.q_max_rad[body] = j.limits->upper;
+    }
+
+    // Body k's mass, centre of mass and inertia (the YAML's mass override, the payload on
+    // body 5), and its buoyancy and Morison radius from the YAML.
+    void body_inertia(int k, ArmModel& m) const
+    {
+        Accum a = rigid_[k];
+        if (!(a.m > 0))
+            fail("link '" + m.link_names[k] + "' (moved by joint '" + m.joint_names[k] +
+                 "') has no mass: the inertia matrix would be singular");
+        if (cfg_.links.mass_kg) { // override: scale mass and inertia, keep the COM
+            const double s = (*cfg_.links.mass_kg)[k] / a.m;
+            a.m *= s;
+            a.mc *= s;
+            a.I_o *= s;
+        }
+        m.volume_m3[k] = cfg_.links.volume_m3[k];
+        m.cob_m[k] = link_com_[k].com();
+        m.radius_m[k] = cfg_.links.radius_m[k];
+        if (k == kJoints - 1) {
+            a.add(cfg_.payload.mass_kg, m.tool_p_m, Mat3::Zero());
+            const double v = m.volume_m3[k] + cfg_.payload.volume_m3;
+            if (v > 0) m.cob_m[k] = (m.volume_m3[k] * m.cob_m[k] + cfg_.payload.volume_m3 * m.tool_p_m) / v;
+            m.volume_m3[k] = v;
+        }
+        m.mass_kg[k] = a.m;
+        m.com_m[k] = a.com();
+        const Mat3 I = a.I_com();
+        m.inertia_com_kg_m2[k] = 0.5 * (I + I.transpose());
     }
 
     // A finite but huge number in the URDF (an origin of 1e308 m) can overflow while links
