@@ -93,6 +93,10 @@ public:
 private:
     void reset_nodes();
     void heard(int slot, int64_t rx_us) noexcept;
+    void error_frame(const can::Frame& f) noexcept;
+    void judge_sync(const dxm_frame_t& df, Event& ev) noexcept;
+    void judge_heartbeat(const dxm_frame_t& df, int64_t rx_us, Event& ev) noexcept;
+    void judge_protected(int slot, const dxm_frame_t& df, Event& ev) noexcept;
     int64_t node_lost_us_;
     bool started_ = false;
     int64_t start_us_ = 0;
