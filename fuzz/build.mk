@@ -20,11 +20,12 @@ FUZZ_LDFLAGS := -fsanitize=fuzzer $(FUZZ_SAN)
 
 # What each target compiles, from the owning modules' lists (firmware/build.mk FW_SRCS,
 # host/build.mk DEXMON_MODEL_SRCS; the daemon's two files by name: its list is defined later).
-FUZZ_SRCS_frames  := $(filter firmware/protocol/%,$(FW_SRCS)) host/src/state/bus_monitor.cpp
+FUZZ_SRCS_frames  := $(filter firmware/protocol/%,$(FW_SRCS)) host/src/state/bus_monitor.cpp \
+                     host/src/adapter/dexmon_adapter.cpp
 FUZZ_SRCS_candump := host/src/can/candump_line.cpp host/src/can/log_reader.cpp host/src/can/candump_log.cpp \
                      host/src/can/log_input.cpp host/src/can/log_guess.cpp \
                      host/src/can/clock_guard.cpp
-FUZZ_SRCS_config  := $(DEXMON_CONFIG_SRCS) $(DEXMON_SCHEMA_SRCS) $(DEXMON_ALARM_SRCS)
+FUZZ_SRCS_config  := $(DEXMON_CONFIG_SRCS) $(DEXMON_SCHEMA_SRCS) $(DEXMON_ALARM_SRCS) host/src/model/model_config.cpp
 FUZZ_SRCS_urdf    := $(DEXMON_MODEL_SRCS) $(DEXMON_CONFIG_SRCS) $(DEXMON_SCHEMA_SRCS) $(DEXMON_ALARM_SRCS)
 FUZZ_SRCS_command := $(filter host/src/command/command.cpp,$(DEXMON_COMMAND_SRCS)) $(LCM_GEN)/c/dexmon_alarm_command_t.c
 FUZZ_SRCS_eval    := $(FUZZ_SRCS_urdf) host/src/daemon/validity.cpp

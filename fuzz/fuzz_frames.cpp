@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "dexmon/adapter/dexmon_adapter.hpp"
 #include "dexmon/state/bus_monitor.hpp"
 #include "dxm_e2e.h"
 #include "dxm_frames.h"
@@ -29,7 +30,7 @@ namespace {
 
 using dexmon::state::BusMonitor;
 using dexmon::state::IdCounts;
-using dexmon::state::kNumIds;
+constexpr int kNumIds = int(DXM_NUM_IDS); // the dexmon protocol's messages
 using dexmon::state::kNumNodes;
 
 constexpr size_t kRecordBytes = 14;
@@ -312,9 +313,8 @@ void check_monitor(BusMonitor& bm, RefMonitor& ref, const dexmon::can::Frame& f)
         ref.start_us = f.rx_us;
     }
     ++ref.frames;
-    const dexmon::state::Event ev = bm.on_frame(f);
+    const dexmon::adapter::Decoded& ev = bm.on_frame(f);
     FUZZ_CHECK(ev.verdict >= DXM_E2E_OK && ev.verdict <= DXM_E2E_INVALID, "verdict %d", ev.verdict);
-    FUZZ_CHECK(ev.accepted == (ev.verdict == DXM_E2E_OK || ev.verdict == DXM_E2E_OK_SOME_LOST), "accepted");
     FUZZ_CHECK(int(bm.bus_state()) >= 0 && int(bm.bus_state()) <= 4, "bus state %d", int(bm.bus_state()));
     if (f.is_error) {
         ++ref.errors;
@@ -325,6 +325,7 @@ void check_monitor(BusMonitor& bm, RefMonitor& ref, const dexmon::can::Frame& f)
                "a data frame leaves bus state %d", int(bm.bus_state()));
     const int slot = f.is_extended ? -1 : ref_slot(uint16_t(f.id));
     FUZZ_CHECK(dxm_id_slot(uint16_t(f.id)) == ref_slot(uint16_t(f.id)), "dxm_id_slot(0x%X)", f.id);
+    FUZZ_CHECK(ev.slot == slot, "message slot of 0x%X: %d, want %d", f.id, ev.slot, slot);
     if (slot < 0) {
         ++ref.unknown;
         return;
@@ -334,7 +335,8 @@ void check_monitor(BusMonitor& bm, RefMonitor& ref, const dexmon::can::Frame& f)
     df.dlc = f.dlc;
     std::memcpy(df.data, f.data, 8);
     const RefClass rc = ref_classify(df.id);
-    FUZZ_CHECK(ev.kind == rc.kind && ev.index == rc.index, "event kind/index of 0x%03X", df.id);
+    // the readings a frame carries when accepted: SYNC, NMT, JOINT, MOTOR, PRESSURE by its kind
+    const dexmon::adapter::Reading* r = ev.n > 0 ? &ev.r[0] : nullptr;
     dxm_e2e_verdict_t want = DXM_E2E_INVALID;
     uint8_t lost = 0;
     if (rc.kind == DXM_KIND_SYNC) {
@@ -349,10 +351,12 @@ void check_monitor(BusMonitor& bm, RefMonitor& ref, const dexmon::can::Frame& f)
             if (delta > 1) lost = uint8_t(delta - 1);
         }
         if (want == DXM_E2E_OK || want == DXM_E2E_OK_SOME_LOST) ref.last_sync = c;
-        if (want != DXM_E2E_INVALID) FUZZ_CHECK(ev.sync.counter == c, "event sync counter");
+        if (want == DXM_E2E_OK || want == DXM_E2E_OK_SOME_LOST)
+            FUZZ_CHECK(ev.n == 1 && r->kind == dexmon::adapter::Reading::SYNC && r->counter == c, "SYNC reading");
     } else if (rc.kind == DXM_KIND_HEARTBEAT) {
         want = (f.dlc == 1 && ref_nmt_known(f.data[0])) ? DXM_E2E_OK : DXM_E2E_INVALID;
         if (want == DXM_E2E_OK) {
+            FUZZ_CHECK(ev.n == 1 && r->kind == dexmon::adapter::Reading::NMT && r->nmt == f.data[0], "NMT reading");
             const int n = rc.index == 16 ? 6 : rc.index - 1;
             ref.hb_seen[size_t(n)] = true;
             ref.last_hb_us[size_t(n)] = f.rx_us;
@@ -361,11 +365,18 @@ void check_monitor(BusMonitor& bm, RefMonitor& ref, const dexmon::can::Frame& f)
     } else {
         want = ref_e2e(ref.e2e[size_t(slot)], df, lost);
         if (want == DXM_E2E_OK || want == DXM_E2E_OK_SOME_LOST) {
+            FUZZ_CHECK(ev.n == 1, "one reading of an accepted 0x%03X", df.id);
             if (rc.kind == DXM_KIND_JOINT_STATE)
-                FUZZ_CHECK(ev.joint_state.position_counts == int32_t(le32(f.data)), "event joint_state");
+                FUZZ_CHECK(r->kind == dexmon::adapter::Reading::JOINT && r->joint == rc.index &&
+                               r->a == dxm_counts_to_rad(int32_t(le32(f.data))),
+                           "JOINT reading");
             if (rc.kind == DXM_KIND_JOINT_MOTOR)
-                FUZZ_CHECK(ev.joint_motor.current_ma == le16(f.data), "event joint_motor");
-            if (rc.kind == DXM_KIND_PRESSURE) FUZZ_CHECK(ev.pressure.pressure_kpa == le32(f.data), "event pressure");
+                FUZZ_CHECK(r->kind == dexmon::adapter::Reading::MOTOR && r->joint == rc.index &&
+                               r->a == dxm_current_to_a(int16_t(le16(f.data))),
+                           "MOTOR reading");
+            if (rc.kind == DXM_KIND_PRESSURE)
+                FUZZ_CHECK(r->kind == dexmon::adapter::Reading::PRESSURE && r->a == dxm_kpa_to_pa(le32(f.data)),
+                           "PRESSURE reading");
         }
     }
     FUZZ_CHECK(ev.verdict == want && ev.lost == lost, "BusMonitor verdict of 0x%03X: %s lost %u, want %s lost %u",
@@ -422,7 +433,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     std::array<int64_t, 5> verdicts{};
     int64_t judged = 0;
 
-    BusMonitor bm(kNodeLostUs);
+    dexmon::adapter::DexmonAdapter bus;
+    BusMonitor bm(bus, kNodeLostUs);
     RefMonitor ref;
     int64_t t_us = kStartUs;
 

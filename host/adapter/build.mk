@@ -1,6 +1,7 @@
 # Input adapters' pure parts: the DBC reader and frame decoder (host/src/adapter), a library
 # with no LCM, alarm or daemon dependency (it links alone; ConfigError is header-only).
-DEXMON_ADAPTER_SRCS := $(sort $(wildcard host/src/adapter/*.cpp))
+# (The protocols' adapters, host/src/adapter/*_adapter.cpp, are the daemon library's.)
+DEXMON_ADAPTER_SRCS := $(filter-out %_adapter.cpp,$(sort $(wildcard host/src/adapter/*.cpp)))
 DEXMON_ADAPTER_LIB  := $(OUT)/lib/libdexmon_adapter.a
 ALL_BINS += $(DEXMON_ADAPTER_LIB)
 # raw * factor + offset as cantools (Python) rounds it: no fused multiply-add.

@@ -2,7 +2,7 @@
 # its main; `make install`. Uses libdxm_fw.a (firmware/build.mk) and libdexmon_model.a +
 # DEXMON_MODEL_LDLIBS (host/build.mk), whose rules live in those fragments.
 DAEMON_SRCS  := $(sort $(wildcard host/src/can/*.cpp host/src/state/*.cpp host/src/estimate/*.cpp \
-                                  host/src/publish/*.cpp host/src/daemon/*.cpp))
+                                  host/src/publish/*.cpp host/src/daemon/*.cpp host/src/adapter/*_adapter.cpp))
 DAEMON_LIB   := $(OUT)/lib/libdexmon_daemon.a
 DAEMON_FW    := $(OUT)/lib/libdxm_fw.a
 DAEMON_MODEL := $(DEXMON_MODEL_LIBS)

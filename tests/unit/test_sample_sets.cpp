@@ -13,6 +13,7 @@ extern "C" {
 #include <cmath>
 #include <vector>
 
+#include "dexmon/adapter/dexmon_adapter.hpp"
 #include "dexmon/state/bus_monitor.hpp"
 #include "dexmon/daemon/validity.hpp"
 #include "dexmon/state/sample_sets.hpp"
@@ -97,7 +98,8 @@ struct Bus {
 
 // What the daemon core does with frames, without the model: monitor, then assembler.
 struct Harness {
-    BusMonitor mon;
+    dexmon::adapter::DexmonAdapter bus;
+    BusMonitor mon{bus};
     SampleAssembler as;
     std::vector<SampleSet> sets;
     explicit Harness(const AssemblerParams& p = {}) : as(p) {}
@@ -109,18 +111,21 @@ struct Harness {
     void feed(const Frame& f)
     {
         advance(f.rx_us);
-        Event ev = mon.on_frame(f);
-        if (!ev.accepted) return;
-        SampleSet s;
-        bool got = false;
-        switch (ev.kind) {
-        case DXM_KIND_SYNC: got = as.on_sync(ev.sync.counter, f.rx_us, s); break;
-        case DXM_KIND_JOINT_STATE: got = as.on_joint_state(ev.index, ev.joint_state, f.rx_us, s); break;
-        case DXM_KIND_JOINT_MOTOR: as.on_joint_motor(ev.index, ev.joint_motor, f.rx_us); break;
-        case DXM_KIND_PRESSURE: as.on_pressure(ev.pressure, f.rx_us); break;
-        default: break;
+        const dexmon::adapter::Decoded& d = mon.on_frame(f);
+        if (!d.accepted()) return;
+        for (int i = 0; i < d.n; ++i) {
+            const dexmon::adapter::Reading& r = d.r[size_t(i)];
+            SampleSet s;
+            bool got = false;
+            switch (r.kind) {
+            case dexmon::adapter::Reading::SYNC: got = as.on_sync(r.counter, f.rx_us, s); break;
+            case dexmon::adapter::Reading::JOINT: got = as.on_joint(r, f.rx_us, s); break;
+            case dexmon::adapter::Reading::MOTOR: as.on_motor(r, f.rx_us); break;
+            case dexmon::adapter::Reading::PRESSURE: as.on_pressure(r, f.rx_us); break;
+            case dexmon::adapter::Reading::NMT: break;
+            }
+            if (got) sets.push_back(s);
         }
-        if (got) sets.push_back(s);
     }
 };
 
@@ -402,7 +407,8 @@ void test_sample_sets_qdd_sync_counter_dt(void** state)
 void test_sample_sets_e2e_counts(void** state)
 {
     (void)state;
-    BusMonitor mon;
+    dexmon::adapter::DexmonAdapter bus;
+    BusMonitor mon(bus);
     Bus b;
     int64_t t = T0;
     auto feed = [&](Frame f) { (void)mon.on_frame(f); };

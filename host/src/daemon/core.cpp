@@ -10,7 +10,9 @@ namespace dexmon::daemon {
 
 Core::Core(const Config& cfg, ModelPort& model, publish::Sink& sink, LogPort& log, const std::string& source_name,
            publish::LatencyWindow* latency, MonoClockNs clock, const alarm::Table& alarms)
-    : model_(model), sink_(sink), log_(log), latency_(latency), clock_(clock), alarms_(alarms, *this), msg_(source_name)
+    : model_(model), sink_(sink), log_(log), latency_(latency), clock_(clock),
+      adapter_(std::make_unique<adapter::DexmonAdapter>()), bus_(*adapter_), alarms_(alarms, *this),
+      msg_(source_name, *adapter_)
 {
     configure(cfg);
 }
@@ -78,25 +80,28 @@ void Core::on_frame(const can::Frame& f) noexcept
     if (f.rx_us < now_us_) ++late_frames_;
     advance(f.rx_us);
     const state::BusState before = bus_.bus_state();
-    const state::Event ev = bus_.on_frame(f);
+    const adapter::Decoded& d = bus_.on_frame(f);
     if (bus_.bus_state() != before) { // at the frame's time, not the next tick
         bus_inputs();
         alarms_.update(alarm::kOnBusChange, inputs_, f.rx_us);
     }
-    if (!ev.accepted) return;
+    if (!d.accepted()) return;
     if (!first_frame_journaled_ && bus_.last_node_frame_us() >= 0) {
         first_frame_journaled_ = true;
         journal_event(f.rx_us, "first_frame", "the first frame of a node after start");
     }
-    bool closed = false;
-    switch (ev.kind) {
-    case DXM_KIND_SYNC: closed = asm_.on_sync(ev.sync.counter, f.rx_us, set_); break;
-    case DXM_KIND_JOINT_STATE: closed = asm_.on_joint_state(ev.index, ev.joint_state, f.rx_us, set_); break;
-    case DXM_KIND_JOINT_MOTOR: asm_.on_joint_motor(ev.index, ev.joint_motor, f.rx_us); break;
-    case DXM_KIND_PRESSURE: asm_.on_pressure(ev.pressure, f.rx_us); break;
-    default: break;
+    for (int i = 0; i < d.n; ++i) {
+        const adapter::Reading& r = d.r[size_t(i)];
+        bool closed = false;
+        switch (r.kind) {
+        case adapter::Reading::SYNC: closed = asm_.on_sync(r.counter, f.rx_us, set_); break;
+        case adapter::Reading::JOINT: closed = asm_.on_joint(r, f.rx_us, set_); break;
+        case adapter::Reading::MOTOR: asm_.on_motor(r, f.rx_us); break;
+        case adapter::Reading::PRESSURE: asm_.on_pressure(r, f.rx_us); break;
+        case adapter::Reading::NMT: break; // the bus monitor's
+        }
+        if (closed) process_set(set_, false);
     }
-    if (closed) process_set(set_, false);
 }
 
 void Core::advance(int64_t now_us) noexcept

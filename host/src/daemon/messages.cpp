@@ -21,11 +21,11 @@ double slot_setting(const alarm::Bank& b, int32_t code, int32_t instance, bool d
 
 } // namespace
 
-Messages::Messages(const std::string& source_name)
+Messages::Messages(const std::string& source_name, const adapter::Adapter& bus)
 {
     std::snprintf(source_, sizeof source_, "%s", source_name.c_str());
     wire_joint_state_and_dexterity();
-    wire_status();
+    wire_status(bus);
     al_.text = text_;
     al_.operator_id = mut("");
     wire_actuator();
@@ -41,14 +41,15 @@ void Messages::wire_joint_state_and_dexterity()
     dex_.sync_counter = -1;
 }
 
-void Messages::wire_status()
+void Messages::wire_status(const adapter::Adapter& bus)
 {
     st_.source = source_;
-    st_.num_ids = state::kNumIds;
-    st_.num_nodes = state::kNumNodes;
+    st_.num_ids = int16_t(bus.messages().size());
+    st_.num_nodes = int8_t(bus.nodes().size());
+    st_store_.assign(publish::array_bytes(st_) / sizeof(uint64_t), 0);
     publish::wire_arrays(st_, st_store_);
-    for (int i = 0; i < state::kNumIds; ++i) st_.can_id[i] = int16_t(dxm_protocol_ids[i]);
-    for (int n = 0; n < state::kNumNodes; ++n) st_.node_id[n] = int8_t(dxm_node_ids[n]);
+    for (int i = 0; i < st_.num_ids; ++i) st_.can_id[i] = int16_t(bus.messages()[size_t(i)].can_id);
+    for (int n = 0; n < st_.num_nodes; ++n) st_.node_id[n] = int8_t(bus.nodes()[size_t(n)].id);
     st_.journal_error = journal_error_;
 }
 
@@ -159,7 +160,7 @@ void Messages::status_bus(const StatusFacts& f) noexcept
 {
     const state::BusMonitor& bus = *f.bus;
     const auto& c = bus.counts();
-    for (int i = 0; i < state::kNumIds; ++i) {
+    for (int i = 0; i < st_.num_ids; ++i) {
         st_.frames_ok[i] = c[size_t(i)].ok;
         st_.frames_ok_some_lost[i] = c[size_t(i)].ok_some_lost;
         st_.frames_lost[i] = c[size_t(i)].lost;

@@ -91,7 +91,7 @@ void SampleAssembler::fill(int64_t t_us, int32_t counter, uint8_t mask, int64_t 
     out.pressure_fault = pressure_fault_;
 }
 
-bool SampleAssembler::on_sync(uint8_t counter, int64_t rx_us, SampleSet& out) noexcept
+bool SampleAssembler::on_sync(int32_t counter, int64_t rx_us, SampleSet& out) noexcept
 {
     start(rx_us);
     bool closed = false;
@@ -118,16 +118,14 @@ int64_t SampleAssembler::sync_dt_us(int32_t prev_counter, int32_t counter, int64
     return n > 0 ? n * period : rx_dt_us;
 }
 
-void SampleAssembler::store_joint(uint8_t joint, const dxm_joint_state_t& js, int64_t rx_us) noexcept
+void SampleAssembler::store_joint(const adapter::Reading& r, int64_t rx_us) noexcept
 {
-    int j = joint - 1;
+    int j = r.joint - 1;
     JointSample& s = latest_[j];
     double sign = p_.sign[j] < 0 ? -1.0 : 1.0;
-    s.q_rad = sign * (dxm_counts_to_rad(js.position_counts) - p_.offset_rad[j]);
-    s.qd_rad_s = sign * dxm_velocity_to_rad_s(js.velocity_e4rad_s);
-    uint16_t keep = s.flags & (kFlagOvercurrent | kFlagDriverFault);
-    s.flags = keep | (js.encoder_fault ? kFlagEncoderFault : 0) | (js.motor_enabled ? kFlagMotorEnabled : 0) |
-              (js.over_temperature ? kFlagOverTemperature : 0) | (js.limit_switch ? kFlagLimitSwitch : 0);
+    s.q_rad = sign * (r.a - p_.offset_rad[j]);
+    s.qd_rad_s = sign * r.b;
+    s.flags = uint16_t((s.flags & ~r.flags_mask) | (r.flags & r.flags_mask));
     s.seen = true;
     s.rx_us = rx_us;
     // sample time: the SYNC instant when the frame belongs to a SYNC set, else its arrival
@@ -158,9 +156,10 @@ void SampleAssembler::store_joint(uint8_t joint, const dxm_joint_state_t& js, in
     prev_counter_[j] = counter;
 }
 
-bool SampleAssembler::on_joint_state(uint8_t joint, const dxm_joint_state_t& js, int64_t rx_us, SampleSet& out) noexcept
+bool SampleAssembler::on_joint(const adapter::Reading& r, int64_t rx_us, SampleSet& out) noexcept
 {
     start(rx_us);
+    const uint8_t joint = r.joint;
     if (joint < 1 || joint > kJoints) return false;
     uint8_t bit = uint8_t(1u << (joint - 1));
     if (mode_ == Mode::UNKNOWN && first_js_us_ < 0) first_js_us_ = rx_us;
@@ -180,10 +179,10 @@ bool SampleAssembler::on_joint_state(uint8_t joint, const dxm_joint_state_t& js,
     }
     if (!open_) { // SYNC mode between sets, or UNKNOWN: keep the value only
         ++orphans_;
-        store_joint(joint, js, rx_us);
+        store_joint(r, rx_us);
         return closed;
     }
-    store_joint(joint, js, rx_us);
+    store_joint(r, rx_us);
     open_mask_ |= bit;
     if (open_mask_ == (1u << kJoints) - 1) {
         close(rx_us, rx_us, out);
@@ -192,29 +191,28 @@ bool SampleAssembler::on_joint_state(uint8_t joint, const dxm_joint_state_t& js,
     return closed;
 }
 
-void SampleAssembler::on_joint_motor(uint8_t joint, const dxm_joint_motor_t& jm, int64_t rx_us) noexcept
+void SampleAssembler::on_motor(const adapter::Reading& r, int64_t rx_us) noexcept
 {
     start(rx_us);
-    if (joint < 1 || joint > kJoints) return;
-    int j = joint - 1;
+    if (r.joint < 1 || r.joint > kJoints) return;
+    int j = r.joint - 1;
     JointSample& s = latest_[j];
     double sign = p_.sign[j] < 0 ? -1.0 : 1.0;
-    s.motor_current_a = sign * dxm_current_to_a(jm.current_ma);
-    s.motor_speed_rad_s = sign * dxm_motor_speed_to_rad_s(jm.speed_e1rad_s);
-    s.winding_temp_c = dxm_winding_temp_to_c(jm.winding_temp_e1c);
+    s.motor_current_a = sign * r.a;
+    s.motor_speed_rad_s = sign * r.b;
+    s.winding_temp_c = r.c;
     s.motor_seen = true;
-    s.flags = uint16_t((s.flags & ~(kFlagOvercurrent | kFlagDriverFault)) | (jm.overcurrent ? kFlagOvercurrent : 0) |
-                       (jm.driver_fault ? kFlagDriverFault : 0));
+    s.flags = uint16_t((s.flags & ~r.flags_mask) | (r.flags & r.flags_mask));
     s.motor_rx_us = rx_us;
 }
 
-void SampleAssembler::on_pressure(const dxm_pressure_t& pr, int64_t rx_us) noexcept
+void SampleAssembler::on_pressure(const adapter::Reading& r, int64_t rx_us) noexcept
 {
     start(rx_us);
     pressure_seen_ = true;
-    pressure_pa_ = dxm_kpa_to_pa(pr.pressure_kpa);
-    oil_temp_c_ = dxm_oil_temp_to_c(pr.oil_temp_e2c);
-    pressure_fault_ = pr.sensor_fault || pr.over_range;
+    pressure_pa_ = r.a;
+    oil_temp_c_ = r.b;
+    pressure_fault_ = r.fault;
     pressure_rx_us_ = rx_us;
 }
 

@@ -2,9 +2,11 @@
 // and LCM messages out through a Sink. No sockets, no clock reads, no heap per frame.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "dexmon/adapter/dexmon_adapter.hpp"
 #include "dexmon/alarm/bank.hpp"
 #include "dexmon/can/frame_source.hpp"
 #include "dexmon/command/command.hpp"
@@ -132,6 +134,7 @@ private:
     LogPort& log_;
     publish::LatencyWindow* latency_;
     MonoClockNs clock_;
+    std::unique_ptr<adapter::Adapter> adapter_; // the bus's protocol (bus.protocol)
     state::BusMonitor bus_;
     state::SampleAssembler asm_;
     state::SampleSet set_; // the set the assembler closes into (a member: ~500 bytes)

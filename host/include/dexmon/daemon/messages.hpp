@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "dexmon/alarm/bank.hpp"
 #include "dexmon/can/frame_source.hpp"
@@ -52,7 +53,8 @@ struct ViscosityFacts {
 
 class Messages {
 public:
-    explicit Messages(const std::string& source_name);
+    // STATUS lists the adapter's messages and nodes.
+    Messages(const std::string& source_name, const adapter::Adapter& bus);
     Messages(const Messages&) = delete;
     Messages& operator=(const Messages&) = delete;
 
@@ -83,7 +85,7 @@ private:
     void status_operations(const StatusFacts& f) noexcept;
     // The constructor's part per message: its counts, and its arrays in this object's storage.
     void wire_joint_state_and_dexterity();
-    void wire_status();
+    void wire_status(const adapter::Adapter& bus);
     void wire_actuator();
 
     dexmon_joint_state_t js_{};
@@ -95,7 +97,8 @@ private:
     std::array<uint64_t, 8 * kJoints> js_store_{};
     std::array<uint64_t, 5 * kJoints> dex_store_{};
     std::array<uint64_t, 10 * kJoints> ah_store_{};
-    std::array<uint64_t, 7 * state::kNumIds + 5 * state::kNumNodes> st_store_{};
+    std::vector<uint64_t> st_store_; // sized by the adapter's messages
+
     char journal_error_[256] = {};
     char oil_[64] = {};
     char source_[256] = {};

@@ -5,6 +5,7 @@
 // struct's count field (num_joints, num_ids, num_nodes), in the struct's order, and for each
 // string that a copy must carry (strlen + 1; 0 while unset). A new array field is one line here.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -49,14 +50,25 @@ template <class F> void each_array(dexmon_monitor_status_t& m, F f)
 
 constexpr size_t pad8(size_t n) { return (n + 7) & ~size_t(7); }
 
-// Points every array of m (its count fields set) at consecutive 8-byte aligned parts of
-// `store`, zeroed; strings are left to the caller. Throws std::logic_error when store is too
-// small (the builder's storage is sized once, at its construction).
-template <class M, size_t N> void wire_arrays(M& m, std::array<uint64_t, N>& store)
+// The bytes m's arrays take (its count fields set), each part 8-byte aligned.
+template <class M> size_t array_bytes(M& m)
 {
-    store.fill(0);
+    size_t n = 0;
+    each_array(m, [&](auto*& p, int count) {
+        using T = std::remove_pointer_t<std::remove_reference_t<decltype(p)>>;
+        if constexpr (!std::is_same_v<T, char>) n += pad8(sizeof(T) * size_t(count));
+    });
+    return n;
+}
+
+// Points every array of m (its count fields set) at consecutive 8-byte aligned parts of
+// `store` (std::array or std::vector of uint64_t), zeroed; strings are left to the caller.
+// Throws std::logic_error when store is too small (the builder sizes it once, at its start).
+template <class M, class Store> void wire_arrays(M& m, Store& store)
+{
+    std::fill(store.begin(), store.end(), uint64_t(0));
     uint8_t* at = reinterpret_cast<uint8_t*>(store.data());
-    uint8_t* const end = at + sizeof store;
+    uint8_t* const end = at + store.size() * sizeof(uint64_t);
     each_array(m, [&](auto*& p, int count) {
         using T = std::remove_pointer_t<std::remove_reference_t<decltype(p)>>;
         if constexpr (!std::is_same_v<T, char>) {

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "dexmon/adapter/input.hpp"
 #include "dexmon/config/config.hpp"
 #include "dexmon_dexterity_t.h"
 #include "dexmon_joint_state_t.h"
@@ -116,10 +117,12 @@ public:
 
     // Each returns true when a set was closed (then `out` holds it). Call advance(t)
     // before feeding a frame received at t so deadlines fire in time order.
-    bool on_sync(uint8_t counter, int64_t rx_us, SampleSet& out) noexcept;
-    bool on_joint_state(uint8_t joint, const dxm_joint_state_t& js, int64_t rx_us, SampleSet& out) noexcept;
-    void on_joint_motor(uint8_t joint, const dxm_joint_motor_t& jm, int64_t rx_us) noexcept;
-    void on_pressure(const dxm_pressure_t& pr, int64_t rx_us) noexcept;
+    // The readings of an input adapter (adapter/input.hpp): a SYNC with its counter (-1: none),
+    // a joint's position and speed, its motor's current, speed and temperature, the pressure.
+    bool on_sync(int32_t counter, int64_t rx_us, SampleSet& out) noexcept;
+    bool on_joint(const adapter::Reading& r, int64_t rx_us, SampleSet& out) noexcept;
+    void on_motor(const adapter::Reading& r, int64_t rx_us) noexcept;
+    void on_pressure(const adapter::Reading& r, int64_t rx_us) noexcept;
     // Closes the open set (partial) when its deadline <= now; true if it did.
     bool advance(int64_t now_us, SampleSet& out) noexcept;
     // The latest values as a set "closed" at now_us with no joint present (partial,
@@ -149,7 +152,7 @@ private:
     void close(int64_t closed_us, int64_t trigger_rx_us, SampleSet& out) noexcept;
     void fill(int64_t t_us, int32_t counter, uint8_t mask, int64_t closed_us, int64_t trigger_rx_us,
               SampleSet& out) const noexcept;
-    void store_joint(uint8_t j, const dxm_joint_state_t& js, int64_t rx_us) noexcept;
+    void store_joint(const adapter::Reading& r, int64_t rx_us) noexcept;
     int64_t sync_dt_us(int32_t prev_counter, int32_t counter, int64_t rx_dt_us) const noexcept;
 
     AssemblerParams p_;
