@@ -232,9 +232,11 @@ public:
     {
         core_->set_source_stats(src_->stats());
         const int64_t end = replay_done() ? core_->now_us() : src_->now_us();
+        // the reason is made first: nothing allocates between the last frame and the final
+        // STATUS, which the publisher's thread may send a little later
+        const std::string how = g_stop ? std::string("by ") + strsignal(int(g_stop)) : "at the end of the replay";
         core_->advance(end);
         core_->publish_status(end);
-        const std::string how = g_stop ? std::string("by ") + strsignal(int(g_stop)) : "at the end of the replay";
         ops_->stop(end, how.c_str());
         const auto& st = src_->stats();
         std::fprintf(stderr,

@@ -30,11 +30,14 @@ def faults_probe(tmp_path_factory):
         pytest.skip("SAN=1: the probe is an LD_PRELOAD malloc interposer, ASan owns malloc")
     d = tmp_path_factory.mktemp("probe")
     out = d / "probe.txt"
-    env = dict(os.environ, DXM_PROBE_OUT=str(out), LD_PRELOAD=PROBE)
+    # an allocation after the 10th STATUS (st[9]) leaves its backtrace in the probe's file
+    env = dict(os.environ, DXM_PROBE_OUT=str(out), LD_PRELOAD=PROBE, DXM_PROBE_BT_AFTER_STATUS="9")
     p = subprocess.run([DEXMOND, "--replay", os.path.join(DATA, "faults.log.gz"), "--fast", "--exit-at-end",
                         "--lcm-url", "memq://"], env=env, capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert p.returncode == 0, p.stderr
-    return sl.read_probe(str(out)), p.stderr
+    probe = sl.read_probe(str(out))
+    probe["text"] = out.read_text()
+    return probe, p.stderr
 
 
 def test_stress_probe_status_matches_expected(faults_probe):
@@ -66,7 +69,9 @@ def test_stress_probe_no_heap_after_warmup(faults_probe):
     st = pr["status"]
     w = st[9]
     assert st[-1]["frames_total"] - w["frames_total"] > 150000
-    assert st[-1]["allocs"] - w["allocs"] == 0, [s["allocs"] for s in st]
+    late = [ln for ln in pr["text"].splitlines() if not ln.startswith(("status", "alarm", "exit"))]
+    assert st[-1]["allocs"] - w["allocs"] == 0, ([s["allocs"] for s in st], "\n".join(late[:60]))
+    assert pr["bt"] == 0
     assert w["allocs"] > 100  # the probe does count (start-up: YAML, URDF, LCM)
     assert max(s["rss_kb"] for s in st[9:]) - min(s["rss_kb"] for s in st[9:]) <= 64
 
