@@ -1,7 +1,8 @@
 // The clock guard (can/clock_guard.hpp) on made-up stamp sequences: lone outliers forward and
-// back, runs of them, clock steps both ways (SYNC-aligned and not), real gaps, a step cut short
-// by the end, small steps back, observe(); and RealtimeSteps on clock readings. Every expected
-// output stamp is written out by hand from the header's rules.
+// back, runs of them, clock steps both ways (SYNC-aligned and not, at the SYNC counter's wrap
+// from 240 to 1), real gaps, a step cut short by the end, small steps back, observe(); and
+// RealtimeSteps on clock readings. Every expected output stamp is written out by hand from the
+// header's rules.
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -119,6 +120,19 @@ std::vector<Case> cases()
         {"forward_step_sync_runs_on", cat(before, bus(4, 4, S)), stamps(cat(before, after)), 0, 1, 0, K::STEP, 10, S},
         {"backward_step_sync_runs_on", cat(before, bus(4, 4, -S)), stamps(cat(before, after)), 0, 1, 0, K::STEP, 10,
          -S},
+        // a step exactly where the SYNC counter wraps (238 239 240 | 1 2 3 4): 240 -> 1 runs
+        // on (a forward step, not a gap) and is one period (SYNC 1 lands at 480000 us)
+        {"forward_step_at_the_counter_wrap", cat(bus(238, 3), bus(241, 4, S)), stamps(bus(238, 7)), 0, 1, 0, K::STEP,
+         10, S},
+        {"backward_step_at_the_counter_wrap", cat(bus(238, 3), bus(241, 4, -S)), stamps(bus(238, 7)), 0, 1, 0, K::STEP,
+         10, -S},
+        // periods counted across the wrap: SYNC 240 lost in the step (its two frames held first),
+        // 239 -> 1 is two periods: SYNC 1 lands at 480000 us, the first held frame at 478100 us
+        {"backward_step_lost_sync_across_the_wrap", cat(bus(237, 3), cat(every_100us(478100, 2, -S), bus(241, 3, -S))),
+         cat(stamps(bus(237, 3)), cat(stamps(every_100us(478100, 2)), stamps(bus(241, 3)))), 0, 1, 0, K::STEP, 10, -S},
+        // the same counter after the step (3 | 3, a whole turn of 240 periods: 480000 us later)
+        {"backward_step_a_whole_turn", cat(bus(1, 3), bus(243, 4, -S)), stamps(cat(bus(1, 3), bus(243, 4))), 0, 1, 0,
+         K::STEP, 10, -S},
         // the counter jumped (SYNCs 4..103 missing): the bus was silent, the stamps are kept
         {"forward_gap_sync_jumps", cat(before, bus(4, 4, S, 100)), stamps(cat(before, bus(4, 4, S))), 0, 0, 1, K::GAP,
          10, S + 6000 - 4200},
