@@ -1,7 +1,8 @@
 /* Unit test of the bus monitor and the sample-set assembler on frames packed with the
- * firmware codecs: SYNC grouping, partial sets, staleness timeouts to the microsecond,
- * arrival grouping without SYNC, encoder offset/sign, the q-double-dot filter, and exact
- * E2E counts per id on a stream with injected CRC errors, losses and repeats. */
+ * firmware codecs: SYNC grouping, partial sets, staleness timeouts to the microsecond (the
+ * latest state's and a closed set's flags), arrival grouping without SYNC, encoder
+ * offset/sign, the q-double-dot filter, and exact E2E counts per id on a stream with injected
+ * CRC errors, losses and repeats. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -295,6 +296,52 @@ void test_sample_sets_timeouts(void** state)
     assert_false(h.sets[1].joints[3].flags & kFlagEncoderFault);
 }
 
+// The stale flags of a closed set at their boundaries: joint 4's last rx at T0 + 400 and the
+// pressure's at T0 + 50; a set opened 3000 us before closed_off closes partial at its
+// deadline, closed_off, without joint 4. Stale when closed_us - last rx > the timeout (6000 us,
+// 100000 us): not at it.
+struct StaleCase {
+    const char* name;
+    int64_t closed_off;
+    bool joint4_stale, pressure_stale;
+};
+const StaleCase kStale[] = {
+    {"joint 4 at its timeout", 6400, false, false},
+    {"joint 4 1 us past it", 6401, true, false},
+    {"pressure at its timeout", 100050, true, false},
+    {"pressure 1 us past it", 100051, true, true},
+};
+
+void test_sample_sets_stale_flags_in_a_closed_set(void** state)
+{
+    (void)state;
+    for (const StaleCase& c : kStale) {
+        Harness h;
+        Bus b;
+        h.feed(b.pr_f(1000, 200, T0 + 50));
+        period(h, b, T0);
+        period(h, b, T0 + c.closed_off - 3000, 0x37);
+        h.advance(T0 + c.closed_off - 1);
+        if (h.sets.size() != 1) fail_msg("%s: %zu sets before the deadline, want 1", c.name, h.sets.size());
+        h.advance(T0 + c.closed_off);
+        if (h.sets.size() != 2) fail_msg("%s: %zu sets, want 2", c.name, h.sets.size());
+        const SampleSet& s = h.sets[1];
+        assert_true(s.closed_us == T0 + c.closed_off);
+        assert_int_equal(s.present_mask, 0x37);
+        const JointSample& j4 = s.joints[3];
+        const uint32_t want = kInvalidPartialSet | (c.joint4_stale ? kInvalidJointStale : 0u) |
+                              (c.pressure_stale ? kInvalidPressureStale : 0u);
+        if (j4.stale != c.joint4_stale || bool(j4.flags & kFlagStale) != c.joint4_stale ||
+            s.pressure_stale != c.pressure_stale || reasons(s) != want)
+            fail_msg("%s: joint 4 stale %d (flag %d), pressure stale %d, reasons %u; want %d, %d, %u", c.name, j4.stale,
+                     bool(j4.flags & kFlagStale), s.pressure_stale, reasons(s), c.joint4_stale, c.pressure_stale, want);
+        for (int j : {0, 1, 2, 4, 5}) assert_false(s.joints[size_t(j)].stale); // present in the set
+        // the same verdict as the latest state's at that time
+        assert_int_equal(h.as.joint_stale(3, s.closed_us), c.joint4_stale);
+        assert_int_equal(h.as.pressure_stale(s.closed_us), c.pressure_stale);
+    }
+}
+
 // Without SYNC: grouping by arrival after no_sync_after_us (3 periods) of JOINT_STATE.
 void test_sample_sets_arrival_grouping(void** state)
 {
@@ -502,10 +549,14 @@ void test_sample_sets_e2e_counts(void** state)
 int main()
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sample_sets_sync_grouping), cmocka_unit_test(test_sample_sets_partial_and_stale),
-        cmocka_unit_test(test_sample_sets_timeouts),      cmocka_unit_test(test_sample_sets_arrival_grouping),
-        cmocka_unit_test(test_sample_sets_qdd_filter),    cmocka_unit_test(test_sample_sets_qdd_sync_counter_dt),
+        cmocka_unit_test(test_sample_sets_sync_grouping),
+        cmocka_unit_test(test_sample_sets_partial_and_stale),
+        cmocka_unit_test(test_sample_sets_timeouts),
+        cmocka_unit_test(test_sample_sets_arrival_grouping),
+        cmocka_unit_test(test_sample_sets_qdd_filter),
+        cmocka_unit_test(test_sample_sets_qdd_sync_counter_dt),
         cmocka_unit_test(test_sample_sets_e2e_counts),
+        cmocka_unit_test(test_sample_sets_stale_flags_in_a_closed_set),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
