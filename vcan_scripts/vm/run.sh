@@ -63,7 +63,9 @@ main() {
   for d in $(find "$vmdir/runs" -mindepth 1 -maxdepth 1 -name 'run.*' -mmin +10 2> /dev/null); do
     [ -f "$d/.lock" ] && flock -n "$d/.lock" true && rm -rf "$d"
   done
-  run=$(mktemp -d "$vmdir/runs/run.XXXXXX")
+  # Its physical path: the guest mounts the share there in the host root, where a symlink on
+  # the way (build/vm linked to another checkout's) would point outside it.
+  run=$(cd "$(mktemp -d "$vmdir/runs/run.XXXXXX")" && pwd -P)
   exec {lock_fd}> "$run/.lock"
   flock "$lock_fd"
   share=$run/share
