@@ -1,23 +1,21 @@
 #!/usr/bin/env bash
-# Each bundled recording (tests/data/*.log.gz, made by dexmon-sim) replays with canplayer
-# (via vcan_scripts/replay.sh, -t: no gaps, so each takes seconds, not minutes) onto IFACE,
-# and candump -L receives exactly the recording's frames: the same count, the same id#data
-# in the same order. canplayer runs pinned to one CPU: the kernel queues a vcan frame on the
+# The bundled dive in each of the simulator's three bus protocols (tests/data/proto_*.log.gz:
+# dexmon's own frames, CiA 402/404, the vendor DBC's 29-bit ids) goes onto IFACE with canplayer
+# (via vcan_scripts/replay.sh, -t: no gaps) and candump -L receives exactly its frames: the
+# same count, the same id#data in the same order. Each replays its first 2.4 s, one turn of
+# every counter on the bus (SYNC 240 x 2 ms, the alive counters 15 x 2 ms and 15 x 20 ms):
+# every periodic id of its protocol with every value of its counter, and few enough frames
+# that the replay stays far inside the runner's per-script timeout on a loaded machine too.
+# (The other recordings are in dexmon's protocol, their every line a strict candump line:
+# tests/py/test_recordings.py; the dexmond tests replay excerpts of them over vcan and count
+# every frame.) canplayer runs pinned to one CPU: the kernel queues a vcan frame on the
 # sending CPU's backlog, so a sender that migrates between CPUs can reorder frames.
 # usage: test_replay_recordings.sh [iface]   (default vcan0; run by tests/integration/run.sh)
 set -euo pipefail
 source "$(dirname "$0")/lib.sh"
 iface=${1:-vcan0}
 require_iface "$iface"
-recordings=(faults tank_hydraulic_22 tank_hydraulic_10 tank_synthetic)
-# About 17 s for 486k frames in an idle 2-CPU TCG VM, several times that on a loaded host, so
-# the time is reported, not checked; but a recording that would not finish inside the
-# runner's per-script timeout (DEXMON_ITEST_TIMEOUT, 300 s) at the rate measured so far is
-# reported as not ok with the numbers, instead of the whole script being killed.
-budget_s=${DEXMON_ITEST_TIMEOUT:-300}
-reserve_s=30                     # for the dexmon-sim --iface check at the end
-start_s=$(date +%s.%N)
-rate_fps=0                       # frames per second measured on the previous recordings
+window_us=2400000
 pin_tx=() pin_rx=()
 if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0) pin_rx=(taskset -c 1); fi
 
@@ -25,21 +23,20 @@ if command -v taskset > /dev/null && (($(nproc) > 1)); then pin_tx=(taskset -c 0
 # CPU's backlog, which drops beyond net.core.netdev_max_backlog frames when softirqs lag (as
 # they do in a loaded TCG VM; the VM raises it to 200000 at boot, vcan_scripts/vm/guest.sh):
 # its drops are counted below.
-
-
-for name in "${recordings[@]}"; do
+for name in proto_dexmon proto_canopen proto_vendor; do
   gz=$DXM_ROOT/tests/data/$name.log.gz
   if [ ! -r "$gz" ]; then
     tap_not_ok "$name: recording exists" "missing $gz"
     continue
   fi
   log=$T/$name.log
-  zcat "$gz" > "$log"
-  want=$(wc -l < "$log")   # every line of a recording is a frame (test_recordings.py checks)
-  left=$(awk -v a="$start_s" -v b="$(date +%s.%N)" -v B="$budget_s" -v r="$reserve_s" 'BEGIN { printf "%d", B - r - (b - a) }')
-  if awk -v f="$want" -v r="$rate_fps" -v l="$left" 'BEGIN { exit !(r > 0 && f / r > l) }'; then
-    tap_not_ok "$name: replayed" "not attempted: $want frames at the $rate_fps frames/s measured here need more than the $left s left of the $budget_s s per-script budget (a loaded host; DEXMON_ITEST_TIMEOUT raises it)"
-    rm -f "$log"
+  # every line of a recording is a frame (test_recordings.py checks); awk stops reading at the
+  # window's end, so zcat's broken pipe is expected
+  { zcat "$gz" || true; } | awk -v w="$window_us" -F'[(.)]' '{ us = $2 * 1000000 + $3; if (NR == 1) t0 = us }
+    us - t0 >= w { exit } { print }' > "$log"
+  want=$(wc -l < "$log")
+  if ((want == 0)); then
+    tap_not_ok "$name: its first 2.4 s hold frames" "none read from $gz"
     continue
   fi
   before=$(can_receivers "$iface")
@@ -59,7 +56,6 @@ for name in "${recordings[@]}"; do
   wait_for_exit 120 "$dump_pid" || true   # candump drains its buffer after canplayer ends
   t1=$(date +%s.%N)
   bg_stop "$dump_pid" || true
-  rate_fps=$(awk -v f="$want" -v a="$t0" -v b="$t1" 'BEGIN { printf "%d", f / (b - a) }')
   got=$(wc -l < "$T/$name.dump")
   if [ "$got" = "$want" ]; then
     tap_ok "$name: candump received $want frames"
