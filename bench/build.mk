@@ -1,6 +1,8 @@
 # make bench: dexmon's evaluation against Pinocchio's crba + jacobian + rnea (C++ from the `pin`
 # wheel) on the same URDF in one run; writes build/bench/bench.md and bench/README.md's table.
-# The binary is in TEST_DEPS so that it is compiled by `make test` (not run: no timing in tests).
+# The binary is in TEST_DEPS so that it is compiled by `make test` (not run: no timing in tests);
+# not by `make test SAN=1`, where a second, instrumented compile of a program no test runs checks
+# nothing the first did not.
 PIN_PREFIX := $(abspath $(firstword $(wildcard $(VENV)/lib/python3*/site-packages/cmeel.prefix) \
                                     $(VENV)/lib/python3.11/site-packages/cmeel.prefix))
 # From the wheel's lib/cmake/pinocchio/pinocchioTargets.cmake (pinocchio_headers, pinocchio_default).
@@ -29,7 +31,9 @@ $(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(OUT)/lib/libdexmon_daemon.a $(DEXMON_M
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(DEXMON_MODEL_LDLIBS) $(PIN_LDLIBS)
 
+ifneq ($(SAN),1)
 TEST_DEPS += $(BENCH_BIN)
+endif
 
 .PHONY: bench
 # First instructions per call under callgrind (independent of the machine's load), then the
