@@ -103,6 +103,8 @@ def run_pytest(tally):
     xml = os.path.join(ROOT, OUT, "pytest.xml")
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--timeout=600",
            f"--junitxml={xml}", tests]
+    if os.environ.get("SAN") == "1":  # what the sanitizers cannot see ran in the default build
+        cmd[-1:-1] = ["-m", "not no_san"]
     print(f"==> pytest: {' '.join(cmd)}", flush=True)
     t0 = time.monotonic()
     rc = subprocess.call(cmd, cwd=ROOT)

@@ -137,6 +137,9 @@ def one_line_error(p, code, *words):
         assert w in p.stderr, (w, p.stderr)
 
 
+# Chromium and the page's pixels; the C++ of `dexmon report` on the same log runs under SAN=1 in
+# the tests below.
+@pytest.mark.no_san
 def test_dive_report_tank_in_chromium_with_system_python(tank_log, tmp_path):
     no_lcm = subprocess.run([SYS_PYTHON, "-c", "import lcm"], capture_output=True, env=system_env())
     assert no_lcm.returncode != 0, "Debian's python3 is meant to run the report without the lcm module"

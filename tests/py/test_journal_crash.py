@@ -19,6 +19,8 @@ import sys
 import threading
 import time
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 OUT = os.path.join(ROOT, os.environ.get("OUT", "build/default"))
 DEXMOND = os.path.join(OUT, "bin", "dexmond")
@@ -118,6 +120,10 @@ def run_loop(tmp, url, log, journal):
     return after_kill
 
 
+# Under SAN=1 it would repeat 200 starts of the same replay and journal code that test_alarm_cli,
+# test_dexmond_replay and the journal's unit tests run there; what it checks is what survives a
+# SIGKILL, which no sanitizer sees.
+@pytest.mark.no_san
 def test_journal_crash_kill9_loop(tmp_path):
     scen, log, journal = tmp_path / "crash.scenario", str(tmp_path / "crash.log"), str(tmp_path / "journal.sqlite")
     scen.write_text(SCENARIO)

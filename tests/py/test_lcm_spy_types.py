@@ -11,6 +11,8 @@ from importlib import import_module
 
 import pytest
 
+pytestmark = pytest.mark.no_san  # Java and the generated types: no program of $OUT
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BUILD = os.environ.get("BUILD", "build")
 LCM_DIR = os.path.join(ROOT, "lcm_types", "dexmon")

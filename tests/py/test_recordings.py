@@ -79,6 +79,7 @@ def qd_lim(oil, p_mpa, factor=1.0):
     return np.stack(out, axis=-1)
 
 
+@pytest.mark.no_san
 def test_recordings_references():
     """The references above against their own check values."""
     assert crc8_sae_j1850(b"123456789") == 0x4B
@@ -201,6 +202,7 @@ def pressure_at(rec, t):
 
 # ---- the tests ------------------------------------------------------------------------
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", ALL)
 def test_recordings_size_and_format(name):
     """gzip, well under 5 MB; strictly increasing timestamps; every line decodes."""
@@ -214,6 +216,7 @@ def test_recordings_size_and_format(name):
     assert np.min(np.diff(rec.t)) >= 47e-6 - 1e-9
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", ALL)
 def test_recordings_crc(name):
     """CRC passes on every protected frame except the injected ones (exact count per id)."""
@@ -241,6 +244,7 @@ def counter_gaps(rec, can_id):
     return [(rec.t[idx[k + 1]], int(delta[k])) for k in jumps], int(dup.sum())
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", ALL)
 def test_recordings_counters(name):
     """Alive counters +1 per frame of each id, SYNC counters 1..240 +1 per SYNC; in faults
@@ -286,6 +290,7 @@ def test_recordings_counters(name):
     assert abs(np.median(period) - 0.002) < 1e-6
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", ALL)
 def test_recordings_speed_bound(name):
     """Recorded |velocity| <= q̇_lim(recorded pressure, true viscosity factor) +
@@ -315,6 +320,7 @@ def plateaus(points):
     return [(a[0], b[0], a[1]) for a, b in zip(points, points[1:]) if a[1] == b[1]]
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", TANKS)
 def test_recordings_pressure_plateaus(name):
     """The scenario's plateaus are 0.01, 45, 70, 110 MPa; on each the recorded pressure sits
@@ -342,6 +348,7 @@ def test_recordings_pressure_plateaus(name):
     assert abs(last - 115000) <= PLATEAU_TOL_KPA
 
 
+@pytest.mark.no_san
 def test_recordings_faults_expected():
     """faults.expected against the log, counted here: frames per id, heartbeat and SYNC gaps,
     fault bits per window, and the scenario's requested sizes."""
@@ -445,6 +452,7 @@ def oil_windows(name):
     return [(t0, t1) for t0, t1, _ in pl] + [(last[0], float("inf"))]
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", OIL_RUNS)
 def test_recordings_oil_excitation(name):
     """Every joint runs both ways at each speed fraction (of the true q̇_lim) in every window:
@@ -469,6 +477,7 @@ def test_recordings_oil_excitation(name):
                         f"joint {j + 1}, {t0}-{t1} s: {n} samples at {sign * f:+} q̇_lim"
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("name", OIL_RUNS)
 def test_recordings_oil_truth(name):
     """The .expected file states the plant's truth the scenario sets (what an estimator must

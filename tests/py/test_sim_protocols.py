@@ -249,6 +249,7 @@ QUANTITIES = [("state", "q_rad", 0), ("state", "qd_rad_s", VELOCITY_MEMORY), ("m
               ("motor", "tau_nm", 0)]
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("proto", ["canopen", "vendor"])
 @pytest.mark.parametrize("table,quantity,memory", QUANTITIES)
 def test_sim_protocols_joint_values(rec, proto, table, quantity, memory):
@@ -269,6 +270,7 @@ def test_sim_protocols_joint_values(rec, proto, table, quantity, memory):
             assert np.ptp(x) > 0.1  # every joint moves
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("proto", ["canopen", "vendor"])
 def test_sim_protocols_environment(rec, proto):
     """Pressure and oil temperature: every 20 ms sample equals dexmon's within half a step;
@@ -286,6 +288,7 @@ def test_sim_protocols_environment(rec, proto):
     assert [v["fault"] for _, v in ref.env] == [v["fault"] for _, v in other.env]
 
 
+@pytest.mark.no_san
 @pytest.mark.parametrize("proto", ["canopen", "vendor"])
 def test_sim_protocols_drive_state(rec, proto):
     """FAULT exactly while dexmon's encoder_fault is set (joint 3); operation enabled / ACTIVE
@@ -313,6 +316,7 @@ def test_sim_protocols_drive_state(rec, proto):
         assert off == want_off
 
 
+@pytest.mark.no_san
 def test_sim_protocols_canopen_emcy_heartbeat(rec):
     """One EMCY 0x7305 (error register 0x21) from node 3 at the SYNC its fault starts and one
     error reset 0x0000 when it ends, none from the others; heartbeats equal dexmon's
@@ -332,6 +336,7 @@ def test_sim_protocols_canopen_emcy_heartbeat(rec):
     assert {fid for _, fid, _ in co.other} == {0x083, 0x701, 0x702, 0x703, 0x704, 0x705, 0x706, 0x710}
 
 
+@pytest.mark.no_san
 def test_sim_protocols_vendor_counter_checksum_alive(rec):
     """JNTn_STATE: the nibble XOR checks, and the counter is the number of SYNCs answered
     before, mod 16 (joint 5 counts on while silent: the node runs on); ALIVE_n says BOOT once
@@ -350,6 +355,7 @@ def test_sim_protocols_vendor_counter_checksum_alive(rec):
     assert [(n, str(s)) for n, s in alive] == hb
 
 
+@pytest.mark.no_san
 def test_sim_protocols_silent_node(rec):
     """Joint node 5 is silent 14-18 s in all three: no sample of it answers a SYNC in between."""
     for proto in PROTOCOLS:
@@ -375,6 +381,7 @@ def test_sim_protocols_regenerate(tmp_path):
             assert log.read_bytes() == f.read(), f"proto_{p}: regenerated log differs: run make recordings"
 
 
+@pytest.mark.no_san
 def test_sim_protocols_vendor_dbc_features():
     """vendor_arm.dbc differs from dexmon.dbc in every way a DBC can: its own ids, extended
     ids, big-endian, float, multiplexed, scaled + offset signals, value tables, cycle times,

@@ -14,6 +14,8 @@ import time
 import lcm
 import pytest
 
+pytestmark = pytest.mark.no_san  # lcm-spy (Java) and its plugins: no program of $OUT
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from spy_harness import BUILD, ROOT, Spy, squares, until  # noqa: E402
 

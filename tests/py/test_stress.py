@@ -40,6 +40,7 @@ def faults_probe(tmp_path_factory):
     return probe, p.stderr
 
 
+@pytest.mark.no_san  # the probe cannot run under ASan (faults_probe)
 def test_stress_probe_status_matches_expected(faults_probe):
     """The probe's last STATUS line carries the counts faults.expected says were sent."""
     pr, err = faults_probe
@@ -52,6 +53,7 @@ def test_stress_probe_status_matches_expected(faults_probe):
     assert fin["wrong_crc"] == 5 + 3 + 2 and fin["repeated"] == 3 + 2 + 1
 
 
+@pytest.mark.no_san  # the probe cannot run under ASan (faults_probe)
 def test_stress_probe_alarms_match_stderr(faults_probe):
     """Every state change dexmond logs on stderr is one ALARM with a new seq in the probe."""
     pr, err = faults_probe
@@ -62,6 +64,7 @@ def test_stress_probe_alarms_match_stderr(faults_probe):
     assert got == [(s, n, i) for s, n, i in logged] and len(got) > 10
 
 
+@pytest.mark.no_san  # the probe cannot run under ASan (faults_probe)
 def test_stress_probe_no_heap_after_warmup(faults_probe):
     """Zero allocations per frame after the first 10 s of a recording with every fault kind
     (LCM memq://: no network thread); all of them happen before, none per frame later."""
