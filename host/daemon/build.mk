@@ -37,6 +37,7 @@ $(call obj,tests/unit/test_invalid_numeric.cpp): CPPFLAGS += -DDEXMON_SOURCE_DIR
 TEST_LDLIBS_test_candump_log   := -lz
 TEST_LIBS_test_alarm           := $(DEXMON_ALARM_LIB)
 TEST_LIBS_test_sample_sets     := $(DAEMON_LIB) $(DAEMON_FW)
+TEST_LIBS_test_bus_monitor     := $(DAEMON_LIB) $(DAEMON_FW)
 # The rules and the commands on a fake model: no model library. The core decodes commands
 # with the generated C of alarm_command_t, whose object also holds publish helpers: -llcm
 # resolves those (never called: no LCM instance); SQLite for the journal, OpenSSL's HMAC.

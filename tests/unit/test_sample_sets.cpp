@@ -1,8 +1,7 @@
 /* Unit test of the bus monitor and the sample-set assembler on frames packed with the
  * firmware codecs: SYNC grouping, partial sets, staleness timeouts to the microsecond (the
  * latest state's and a closed set's flags), arrival grouping without SYNC, encoder
- * offset/sign, the q-double-dot filter, and exact E2E counts per id on a stream with injected
- * CRC errors, losses and repeats. */
+ * offset/sign and the q-double-dot filter. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,84 +17,18 @@ extern "C" {
 #include "dexmon/state/bus_monitor.hpp"
 #include "dexmon/daemon/validity.hpp"
 #include "dexmon/state/sample_sets.hpp"
+#include "dexmon_frames.hpp"
 
 using namespace dexmon::state;
 using dexmon::can::Frame;
 
 namespace {
 
+using dexmon::test::Bus;
+using dexmon::test::T0;
+
 // A set's invalid reasons as the daemon decides them from its facts (no node lost, in limits).
 uint32_t reasons(const SampleSet& s) { return dexmon::daemon::judge(s, 0, false, false).reasons; }
-
-constexpr int64_t T0 = 1702460000000000; // us
-
-Frame to_frame(const dxm_frame_t& d, int64_t t)
-{
-    Frame f;
-    f.id = d.id;
-    f.dlc = d.dlc;
-    for (int i = 0; i < 8; ++i) f.data[i] = d.data[i];
-    f.rx_us = t;
-    return f;
-}
-
-// Per-id alive counters, as the nodes keep them.
-struct Bus {
-    uint8_t sync = 0;
-    uint8_t js[7] = {}, jm[7] = {}, pr = 0;
-    Frame sync_f(int64_t t)
-    {
-        sync = uint8_t(sync % 240 + 1);
-        dxm_sync_t s{sync};
-        dxm_frame_t d;
-        assert_int_equal(dxm_pack_sync(&s, &d), 0);
-        return to_frame(d, t);
-    }
-    Frame js_f(int j, int32_t counts, int16_t vel, int64_t t, bool enc_fault = false)
-    {
-        dxm_joint_state_t s{};
-        s.position_counts = counts;
-        s.velocity_e4rad_s = vel;
-        s.counter = js[j];
-        s.encoder_fault = enc_fault;
-        s.motor_enabled = true;
-        js[j] = dxm_counter_next(js[j]);
-        dxm_frame_t d;
-        assert_int_equal(dxm_pack_joint_state(uint8_t(j), &s, &d), 0);
-        return to_frame(d, t);
-    }
-    Frame jm_f(int j, int16_t ma, int64_t t)
-    {
-        dxm_joint_motor_t m{};
-        m.current_ma = ma;
-        m.speed_e1rad_s = 100;
-        m.winding_temp_e1c = 400;
-        m.counter = jm[j];
-        jm[j] = dxm_counter_next(jm[j]);
-        dxm_frame_t d;
-        assert_int_equal(dxm_pack_joint_motor(uint8_t(j), &m, &d), 0);
-        return to_frame(d, t);
-    }
-    Frame pr_f(uint32_t kpa, int16_t temp, int64_t t, bool fault = false)
-    {
-        dxm_pressure_t p{};
-        p.pressure_kpa = kpa;
-        p.oil_temp_e2c = temp;
-        p.counter = pr;
-        p.sensor_fault = fault;
-        pr = dxm_counter_next(pr);
-        dxm_frame_t d;
-        assert_int_equal(dxm_pack_pressure(&p, &d), 0);
-        return to_frame(d, t);
-    }
-    Frame hb_f(int node, int64_t t)
-    {
-        dxm_heartbeat_t h{DXM_NMT_OPERATIONAL};
-        dxm_frame_t d;
-        assert_int_equal(dxm_pack_heartbeat(uint8_t(node), &h, &d), 0);
-        return to_frame(d, t);
-    }
-};
 
 // What the daemon core does with frames, without the model: monitor, then assembler.
 struct Harness {
@@ -450,100 +383,6 @@ void test_sample_sets_qdd_sync_counter_dt(void** state)
     assert_true(std::fabs(want - 1.0) < 1e-9);
 }
 
-// E2E verdict counts per id, exact, on a synthetic stream with injected faults.
-void test_sample_sets_e2e_counts(void** state)
-{
-    (void)state;
-    dexmon::adapter::DexmonAdapter bus;
-    BusMonitor mon(bus);
-    Bus b;
-    int64_t t = T0;
-    auto feed = [&](Frame f) { (void)mon.on_frame(f); };
-    // 0x181: 100 frames; frame 10 CRC corrupted, 20 and 21 dropped, 30 sent twice, 40 counter 15
-    for (int k = 0; k < 100; ++k) {
-        Frame f = b.js_f(1, k, 0, t += 100);
-        if (k == 20 || k == 21) continue;
-        if (k == 10) f.data[7] ^= 0x01;
-        if (k == 40) {
-            dxm_frame_t d{uint16_t(f.id), f.dlc, {}};
-            for (int i = 0; i < 8; ++i) d.data[i] = f.data[i];
-            dxm_frame_set_counter(&d, 15);
-            for (int i = 0; i < 8; ++i) f.data[i] = d.data[i];
-        }
-        feed(f);
-        if (k == 30) feed(f);
-    }
-    // 0x190: 50 frames, one with DLC 7
-    for (int k = 0; k < 50; ++k) {
-        Frame f = b.pr_f(1000, 0, t += 100);
-        if (k == 7) f.dlc = 7;
-        feed(f);
-    }
-    // SYNC: 1..240, then 1,2: counter 5 lost, counter 9 repeated, one SYNC with DLC 2
-    for (int k = 0; k < 242; ++k) {
-        Frame f = b.sync_f(t += 100);
-        if (f.data[0] == 5) continue;
-        feed(f);
-        if (f.data[0] == 9) feed(f);
-        if (f.data[0] == 100) {
-            Frame g = f;
-            g.dlc = 2;
-            feed(g);
-        }
-    }
-    // HEARTBEAT 0x705: 3 good, 1 unknown NMT state
-    for (int k = 0; k < 3; ++k) feed(b.hb_f(5, t += 100));
-    Frame bad = b.hb_f(5, t += 100);
-    bad.data[0] = 0x42;
-    feed(bad);
-    // an unknown id and an error frame
-    Frame u;
-    u.id = 0x555;
-    u.dlc = 0;
-    u.rx_us = t;
-    feed(u);
-    Frame e;
-    e.is_error = true;
-    e.id = 0x40; // CAN_ERR_BUSOFF
-    e.rx_us = t;
-    feed(e);
-
-    const auto& c = mon.counts();
-    const IdCounts& j1 = c[size_t(dxm_id_slot(0x181))];
-    // 98 sent (100 - 2 dropped) + 1 repeat = 99 frames judged:
-    // WRONG_CRC 1 (k=10), INVALID 1 (k=40), REPEATED 1 (k=30 again),
-    // OK_SOME_LOST: k=11 (10 never accepted: lost 1), k=22 (20, 21: lost 2), k=41 (40: lost 1)
-    assert_int_equal(j1.wrong_crc, 1);
-    assert_int_equal(j1.invalid, 1);
-    assert_int_equal(j1.repeated, 1);
-    assert_int_equal(j1.ok_some_lost, 3);
-    assert_int_equal(j1.lost, 4);
-    assert_int_equal(j1.ok, 99 - 1 - 1 - 1 - 3);
-    const IdCounts& p = c[size_t(dxm_id_slot(0x190))];
-    assert_int_equal(p.invalid, 1);
-    assert_int_equal(p.ok_some_lost, 1); // the frame after the DLC-7 one (its counter skipped)
-    assert_int_equal(p.lost, 1);
-    assert_int_equal(p.ok, 48);
-    const IdCounts& s = c[0];
-    // 242 SYNC sent, one skipped, counter 9 twice, counter 100 with DLC 2 once more
-    assert_int_equal(s.ok, 242 - 1 - 1); // all but the skipped one and the one after it
-    assert_int_equal(s.ok_some_lost, 1);
-    assert_int_equal(s.lost, 1);
-    assert_int_equal(s.repeated, 1);
-    assert_int_equal(s.invalid, 1);
-    const IdCounts& hb = c[size_t(dxm_id_slot(0x705))];
-    assert_int_equal(hb.ok, 3);
-    assert_int_equal(hb.invalid, 1);
-    assert_int_equal(mon.frames_unknown_id(), 1);
-    assert_int_equal(mon.error_frames(), 1);
-    assert_int_equal(int(mon.bus_state()), int(BusState::BUS_OFF));
-    assert_int_equal(mon.frames_total(), 99 + 50 + (241 + 1 + 1) + 4 + 1 + 1);
-    // E2E_ERRORS counts every drop and every inferred loss
-    assert_int_equal(mon.e2e_errors(), (1 + 1 + 1 + 4) + (1 + 1) + (1 + 1 + 1) + 1); // + the bad HEARTBEAT
-    // other ids untouched
-    assert_int_equal(c[size_t(dxm_id_slot(0x186))].ok, 0);
-}
-
 } // namespace
 
 int main()
@@ -555,7 +394,6 @@ int main()
         cmocka_unit_test(test_sample_sets_arrival_grouping),
         cmocka_unit_test(test_sample_sets_qdd_filter),
         cmocka_unit_test(test_sample_sets_qdd_sync_counter_dt),
-        cmocka_unit_test(test_sample_sets_e2e_counts),
         cmocka_unit_test(test_sample_sets_stale_flags_in_a_closed_set),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
