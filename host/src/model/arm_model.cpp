@@ -365,35 +365,34 @@ private:
 
 } // namespace
 
+// P_n'(x) by the three-term recurrence; *p_n gets P_n(x).
+static double legendre_slope(int n, double x, double* p_n)
+{
+    double p0 = 1, p1 = x;
+    for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+    }
+    *p_n = p1;
+    return n * (x * p1 - p0) / (x * x - 1);
+}
+
 void gauss_legendre_01(int n, double* s, double* w)
 {
     // Roots of P_n by Newton from the Chebyshev guess, mapped from [-1, 1] to [0, 1].
     for (int i = 0; i < n; ++i) {
         double x = std::cos(M_PI * (i + 0.75) / (n + 0.5));
-        double dp = 1;
+        double p = 0;
         for (int it = 0; it < 100; ++it) {
-            double p0 = 1, p1 = x;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (x * p1 - p0) / (x * x - 1);
-            const double dx = p1 / dp;
-            x -= dx;
-            if (std::fabs(dx) < 1e-16) break;
+            const double slope = legendre_slope(n, x, &p);
+            const double step = p / slope;
+            x -= step;
+            if (std::fabs(step) < 1e-16) break;
         }
-        { // final derivative at the converged root
-            double p0 = 1, p1 = x;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2.0 * k - 1) * x * p1 - (k - 1.0) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (x * p1 - p0) / (x * x - 1);
-        }
-        s[i] = 0.5 * (1 - x);                 // ascending in s
-        w[i] = 1.0 / ((1 - x * x) * dp * dp); // = (2 / ((1-x^2) P_n'^2)) / 2
+        const double dp = legendre_slope(n, x, &p); // at the converged root
+        s[i] = 0.5 * (1 - x);                       // ascending in s
+        w[i] = 1.0 / ((1 - x * x) * dp * dp);       // = (2 / ((1-x^2) P_n'^2)) / 2
     }
 }
 
