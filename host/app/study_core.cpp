@@ -169,14 +169,10 @@ void viscosity_sweep(const ArmModel& model, const Config& cfg, const StudySpec& 
     const OilConfig& base = oil_config(cfg, cfg.oil);
     for (const Posture& post : spec.postures)
         for (double nu : spec.sweep_nu_cst) {
-            OilTable t;
-            t.n = 1;
-            t.dry = !(nu > 0);
-            t.density_kg_m3 = base.density_kg_m3;
-            t.ln_nu[0] = nu > 0 ? std::log(nu) : 0;
-            Evaluator ev = evaluator_for(model, cfg, t);
+            // a one-knot table, built as every table is: constant nu at every pressure
+            const OilConfig constant{base.density_kg_m3, {0.0}, {nu}, base.beta_per_k};
+            Evaluator ev = evaluator_for(model, cfg, make_oil_table(constant));
             Point pt = to_point("sweep", post, 0, eval_at(ev, post, 0, cfg.oil_temperature.t_ref_c));
-            pt.nu_cst = nu;
             res.sweep.push_back(pt);
         }
 }

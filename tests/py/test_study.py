@@ -125,6 +125,50 @@ def test_study_points_match_dexmon_eval(study):
         assert got == pytest.approx(want, rel=1e-8), (oil, p)
 
 
+def sweep_rows(study):
+    with open(study["out"] / "viscosity_sweep.csv", newline="") as f:
+        return [(float(r["nu_cst"]), float(r["mu_pa_s"]), float(r["i_mean_m"])) for r in csv.DictReader(f)]
+
+
+def eval_json(*args):
+    e = run("eval", "--q", "0,30,-30,0,45,0", "--json", *args)
+    assert e.returncode == 0, e.stderr
+    return json.loads(e.stdout)
+
+
+def test_study_sweep_is_dexmon_eval_at_three_viscosities(study):
+    """Fig. 6's sweep at a constant viscosity nu is `dexmon eval` of the config's oil at 0 MPa
+    with its viscosity scaled to nu (--viscosity-factor nu / nu(0 MPa)): the same nu, mu and
+    I_mean, and I_mean falls from the lowest of the three to the highest."""
+    rows = sweep_rows(study)
+    assert [nu for nu, _, _ in rows] == pytest.approx(np.geomspace(1, 3000, 41), rel=1e-9)
+    nu0 = eval_json("--pressure-mpa", "0")["nu_cst"]
+    picked = [min(rows, key=lambda r: abs(r[0] - want)) for want in (100, 500, 2000)]
+    got = []
+    for nu, mu, i_mean in picked:
+        e = eval_json("--pressure-mpa", "0", "--viscosity-factor", repr(nu / nu0))
+        assert e["nu_cst"] == pytest.approx(nu, rel=1e-9)
+        assert e["mu_pa_s"] == pytest.approx(mu, rel=1e-9)
+        assert e["i_mean_m"] == pytest.approx(i_mean, rel=1e-8), nu
+        got.append(e["i_mean_m"])
+    assert got[0] > got[1] > got[2], got
+
+
+def test_study_sweep_falls_with_viscosity(study):
+    """The sweep is no flat line: mu = rho nu at the oil's density, and from the oil's own
+    surface viscosity up I_mean falls strictly, from above 90 % of the dry value to below a fifth of it."""
+    rows = sweep_rows(study)
+    at0 = eval_json("--pressure-mpa", "0")
+    rho = at0["mu_pa_s"] / at0["nu_cst"] * 1e6
+    for nu, mu, _ in rows:
+        assert mu == pytest.approx(rho * nu * 1e-6, rel=1e-9)
+    dry = eval_json("--oil", "none")["i_mean_m"]
+    oily = [(nu, i) for nu, _, i in rows if nu >= at0["nu_cst"]]
+    assert len(oily) >= 10
+    assert all(a[1] > b[1] for a, b in zip(oily, oily[1:])), oily
+    assert oily[0][1] > 0.9 * dry and rows[-1][2] < 0.2 * dry, (dry, oily[0], rows[-1])
+
+
 def png_size(path):
     with open(path, "rb") as f:
         head = f.read(33)
