@@ -1,6 +1,7 @@
 # Input adapters' pure parts: the DBC reader and frame decoder (host/src/adapter), a library
 # with no LCM, alarm or daemon dependency (it links alone; ConfigError is header-only).
-# (The protocols' adapters, host/src/adapter/*_adapter.cpp, are the daemon library's.)
+# (The protocols' adapters, host/src/adapter/*_adapter.cpp, are the daemon library's, which
+# also holds these objects: the adapters read their DCF and DBC files with them.)
 DEXMON_ADAPTER_SRCS := $(filter-out %_adapter.cpp,$(sort $(wildcard host/src/adapter/*.cpp)))
 DEXMON_ADAPTER_LIB  := $(OUT)/lib/libdexmon_adapter.a
 ALL_BINS += $(DEXMON_ADAPTER_LIB)

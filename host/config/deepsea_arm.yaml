@@ -85,11 +85,17 @@ encoders:                       # q_rad = sign * (encoder_rad - offset_rad)
   sign:       [1, 1, 1, 1, 1, 1]
 
 bus:                            # doc/PROTOCOL.md timing
+  protocol: dexmon              # dexmon | canopen (bus.canopen: the nodes' DCFs) | dbc
   sync_period_s: 0.002
   joint_stale_periods: 3
   pressure_stale_s: 0.1
   node_lost_s: 3.0
   partial_after_periods: 1.5
+  # canopen:                    # bus.protocol canopen: the nodes' DCF (or EDS) files
+  #   joints:                   # by name, each with the joint it drives (ros2_canopen's bus.yml)
+  #     joint_1: {file: ../../examples/canopen/deepsea_drive_j1.dcf, joint: 1}
+  #     ...                     # node_id: the DCF's NodeID unless given; heartbeat_timeout_s:
+  #   pressure: {file: ../../examples/canopen/pressure_device.eds, node_id: 16}   # bus.node_lost_s unless given
 
 publish:
   channel_prefix: DEXMON_

@@ -2,7 +2,8 @@
 # its main; `make install`. Uses libdxm_fw.a (firmware/build.mk) and libdexmon_model.a +
 # DEXMON_MODEL_LDLIBS (host/build.mk), whose rules live in those fragments.
 DAEMON_SRCS  := $(sort $(wildcard host/src/can/*.cpp host/src/state/*.cpp host/src/estimate/*.cpp \
-                                  host/src/publish/*.cpp host/src/daemon/*.cpp host/src/adapter/*_adapter.cpp))
+                                  host/src/publish/*.cpp host/src/daemon/*.cpp host/src/adapter/*_adapter.cpp)) \
+                $(DEXMON_ADAPTER_SRCS)
 DAEMON_LIB   := $(OUT)/lib/libdexmon_daemon.a
 DAEMON_FW    := $(OUT)/lib/libdxm_fw.a
 DAEMON_MODEL := $(DEXMON_MODEL_LIBS)
@@ -100,3 +101,6 @@ install: $(DEXMOND) $(DEXMON_CLI)
 	sed -e 's|@PREFIX@|$(PREFIX)|g' host/systemd/dexmond.service > $(DESTDIR)$(SYSTEMD_UNITDIR)/dexmond.service
 	chmod 0644 $(DESTDIR)$(SYSTEMD_UNITDIR)/dexmond.service
 TEST_LIBS_test_estimate        := $(DAEMON_LIB)
+# The CANopen adapter on the example arm's DCFs (examples/canopen).
+TEST_LIBS_test_canopen_adapter := $(DAEMON_LIB) $(DAEMON_FW)
+$(call obj,tests/unit/test_canopen_adapter.cpp): CPPFLAGS += -DDEXMON_EXAMPLES_DIR='"$(abspath examples)"'

@@ -84,7 +84,9 @@ def test_config_shipped_yaml_keys_are_the_schema(schema):
     have = yaml_keys(yaml.safe_load(text))
     rows = {r["key"]: r for r in schema}
     assert have - set(rows) == set(), "keys of the YAML the schema does not have"
-    required = {k for k, r in rows.items() if r["required"] and not k.startswith("record.")}
+    # the keys of an optional section (record, bus.canopen) are required only when it is given
+    optional = [k + "." for k, r in rows.items() if r["section"] and not r["required"]]
+    required = {k for k, r in rows.items() if r["required"] and not any(k.startswith(o) for o in optional)}
     assert required - have == set(), "required keys the YAML lacks"
     commented = {w for line in text.splitlines() if "#" in line for w in re.findall(r"\w+", line.split("#", 1)[1])}
     for k, r in rows.items():

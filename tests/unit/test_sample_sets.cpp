@@ -56,7 +56,8 @@ struct Harness {
             case dexmon::adapter::Reading::JOINT: got = as.on_joint(r, f.rx_us, s); break;
             case dexmon::adapter::Reading::MOTOR: as.on_motor(r, f.rx_us); break;
             case dexmon::adapter::Reading::PRESSURE: as.on_pressure(r, f.rx_us); break;
-            case dexmon::adapter::Reading::NMT: break;
+            case dexmon::adapter::Reading::NMT:
+            case dexmon::adapter::Reading::EMCY: break;
             }
             if (got) sets.push_back(s);
         }

@@ -163,6 +163,75 @@ void record_rules(const Section&, const void* p, const Check& c)
                  config::fmt(r.split_mb) + " needs record.rotate > 0 (the files PATH.0, PATH.1, ...)");
 }
 
+// bus.canopen: each joint 1..6 driven by exactly one node (bus.yml's nodes, by name).
+void canopen_rules(const Section&, const void* p, const Check& c)
+{
+    const CanopenConfig& co = self<CanopenConfig>(p);
+    std::array<std::string, kJoints> by_joint{};
+    for (const auto& kv : co.joints) {
+        const int j = kv.second.joint;
+        if (j < 1 || j > kJoints) continue; // the field's range says it
+        std::string& other = by_joint[size_t(j - 1)];
+        if (!other.empty())
+            c.reject(c.key("joints." + kv.first + ".joint"),
+                     std::to_string(j) + " is also joints." + other + "'s joint");
+        other = kv.first;
+    }
+    for (int j = 0; j < kJoints; ++j)
+        if (by_joint[size_t(j)].empty()) c.reject(c.key("joints"), "has no node for joint " + std::to_string(j + 1));
+}
+
+Section canopen_section()
+{
+    using N = CanopenNodeConfig;
+    const auto node_rows = [](bool joint) {
+        std::vector<Field> f{
+            config::path("file", member<&N::file>(), false,
+                         "its DCF or EDS: the TPDO mapping and the scaling objects (relative to this file)")};
+        if (joint) f.push_back(row("joint", member<&N::joint>(), {1, kJoints}, "", "the joint it drives"));
+        f.push_back(row("node_id", member<&N::node_id>(), {0, 127}, "", "its node id, 0: the DCF's NodeID").opt());
+        f.push_back(row("heartbeat_timeout_s", member<&N::heartbeat_timeout_s>(), {0, 3600}, "s",
+                        "lost this long after its last heartbeat, 0: bus.node_lost_s")
+                        .opt());
+        return f;
+    };
+    Section joints;
+    joints.name = "joints";
+    joints.doc = "the CiA 402 drives by name, one per joint";
+    joints.presence = Section::Presence::map;
+    joints.at = [](void* parent, const std::string& k) -> void* {
+        return &static_cast<CanopenConfig*>(parent)->joints[k];
+    };
+    joints.entries = [](const void* parent) {
+        std::vector<std::string> keys;
+        for (const auto& kv : static_cast<const CanopenConfig*>(parent)->joints) keys.push_back(kv.first);
+        return keys;
+    };
+    joints.fields = node_rows(true);
+    Section pressure;
+    pressure.name = "pressure";
+    pressure.doc = "the CiA 404 measuring device of the pressure and the oil temperature";
+    pressure.at = [](void* parent, const std::string&) -> void* {
+        return &static_cast<CanopenConfig*>(parent)->pressure;
+    };
+    pressure.fields = node_rows(false);
+    Section co;
+    co.name = "canopen";
+    co.doc = "the CANopen nodes of bus.protocol canopen (adapter/canopen_adapter.hpp)";
+    co.presence = Section::Presence::optional;
+    co.at = [](void* parent, const std::string&) -> void* { return &static_cast<BusConfig*>(parent)->canopen; };
+    co.children = {joints, pressure};
+    co.rules = canopen_rules;
+    co.rules_doc = "each joint 1..6 is driven by exactly one node";
+    return co;
+}
+
+void bus_rules(const Section&, const void* p, const Check& c)
+{
+    if (self<BusConfig>(p).protocol == BusProtocol::canopen && !c.has_line(c.key("canopen")))
+        c.reject(c.key("protocol"), "canopen needs the section bus.canopen (the nodes' DCF files)");
+}
+
 std::vector<Section> bus_sections()
 {
     using B = BusConfig;
@@ -173,9 +242,15 @@ std::vector<Section> bus_sections()
         "encoders", "the joints' angles in the model: q_rad = sign (encoder_rad - offset_rad)",
         {row("offset_rad", member<&EncodersConfig::offset_rad>(), {-2 * M_PI, 2 * M_PI}, "rad", "encoder offset"),
          row("sign", member<&EncodersConfig::sign>(), {}, "", "direction")}));
-    out.push_back(section<&Config::bus>(
-        "bus", "the bus's timing as the receiver judges it (doc/PROTOCOL.md)",
-        {row("sync_period_s", member<&B::sync_period_s>(), {1e-4, 1}, "s", "the SYNC period"),
+    Section bus = section<&Config::bus>(
+        "bus", "the bus's protocol and timing as the receiver judges it (doc/PROTOCOL.md)",
+        {config::choice("protocol", member<&B::protocol>(),
+                        {{"dexmon", int(BusProtocol::dexmon)},
+                         {"canopen", int(BusProtocol::canopen)},
+                         {"dbc", int(BusProtocol::dbc)}},
+                        "what the bus speaks: this project's frames, CiA 402 drives (bus.canopen), a DBC")
+             .opt(),
+         row("sync_period_s", member<&B::sync_period_s>(), {1e-4, 1}, "s", "the SYNC period"),
          row("joint_stale_periods", member<&B::joint_stale_periods>(), {0, 1000, true}, "SYNC periods",
              "a joint is stale this long after its last JOINT_STATE"),
          row("pressure_stale_s", member<&B::pressure_stale_s>(), {0, 3600, true}, "s",
@@ -183,7 +258,11 @@ std::vector<Section> bus_sections()
          row("node_lost_s", member<&B::node_lost_s>(), {0, 3600, true}, "s",
              "a node is lost this long after its last HEARTBEAT"),
          row("partial_after_periods", member<&B::partial_after_periods>(), {0, 1000, true}, "SYNC periods",
-             "a set still incomplete this long after its SYNC is closed partial")}));
+             "a set still incomplete this long after its SYNC is closed partial")});
+    bus.children = {canopen_section()};
+    bus.rules = bus_rules;
+    bus.rules_doc = "protocol canopen needs bus.canopen";
+    out.push_back(bus);
     Section pub = section<&Config::publish>(
         "publish", "the LCM channels",
         {text("channel_prefix", member<&P::channel_prefix>(), "prefix of every channel: <prefix>DEXTERITY, ..."),

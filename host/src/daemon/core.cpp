@@ -1,6 +1,8 @@
 // dexmond core: frames -> bus monitor -> sample sets -> model -> validity, messages, alarms.
 #include "dexmon/daemon/core.hpp"
 
+#include "dexmon/adapter/canopen_adapter.hpp"
+
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -10,9 +12,8 @@ namespace dexmon::daemon {
 
 Core::Core(const Config& cfg, ModelPort& model, publish::Sink& sink, LogPort& log, const std::string& source_name,
            publish::LatencyWindow* latency, MonoClockNs clock, const alarm::Table& alarms)
-    : model_(model), sink_(sink), log_(log), latency_(latency), clock_(clock),
-      adapter_(std::make_unique<adapter::DexmonAdapter>()), bus_(*adapter_), alarms_(alarms, *this),
-      msg_(source_name, *adapter_)
+    : model_(model), sink_(sink), log_(log), latency_(latency), clock_(clock), adapter_(adapter::make_adapter(cfg)),
+      bus_(*adapter_), alarms_(alarms, *this), msg_(source_name, *adapter_)
 {
     configure(cfg);
 }
@@ -99,9 +100,21 @@ void Core::on_frame(const can::Frame& f) noexcept
         case adapter::Reading::MOTOR: asm_.on_motor(r, f.rx_us); break;
         case adapter::Reading::PRESSURE: asm_.on_pressure(r, f.rx_us); break;
         case adapter::Reading::NMT: break; // the bus monitor's
+        case adapter::Reading::EMCY: emcy(r, f.rx_us); break;
         }
         if (closed) process_set(set_, false);
     }
+}
+
+// An emergency (CiA 301) is said in the log, its code named.
+void Core::emcy(const adapter::Reading& r, int64_t t) noexcept
+{
+    char who[24] = "the pressure node";
+    if (r.joint) std::snprintf(who, sizeof who, "joint %u", unsigned(r.joint));
+    char text[160];
+    std::snprintf(text, sizeof text, "EMCY from %s: error code 0x%04X (%s), error register 0x%02X", who, r.code,
+                  adapter::emcy_name(r.code), r.error_register);
+    log_.event(t, text);
 }
 
 void Core::advance(int64_t now_us) noexcept

@@ -103,15 +103,17 @@ const adapter::Decoded& BusMonitor::on_frame(const can::Frame& f) noexcept
 
 int64_t BusMonitor::node_lost_at_us(int slot) const noexcept
 {
+    const int64_t own = adapter_.nodes()[size_t(slot)].lost_after_us;
     return (hb_seen_[size_t(slot)] ? last_hb_us_[size_t(slot)]
             : heard_[size_t(slot)] ? first_us_[size_t(slot)]
                                    : start_us_) +
-           node_lost_us_;
+           (own > 0 ? own : node_lost_us_);
 }
 
 bool BusMonitor::node_lost(int slot, int64_t now_us) const noexcept
 {
     if (!started_ || !heard_[size_t(slot)]) return false;
+    if (!hb_seen_[size_t(slot)] && adapter_.nodes()[size_t(slot)].lost_only_after_heartbeat) return false;
     return now_us > node_lost_at_us(slot);
 }
 

@@ -126,6 +126,7 @@ void SampleAssembler::store_joint(const adapter::Reading& r, int64_t rx_us) noex
     s.q_rad = sign * (r.a - p_.offset_rad[j]);
     s.qd_rad_s = sign * r.b;
     s.flags = uint16_t((s.flags & ~r.flags_mask) | (r.flags & r.flags_mask));
+    s.drive_fault = r.fault;
     s.seen = true;
     s.rx_us = rx_us;
     // sample time: the SYNC instant when the frame belongs to a SYNC set, else its arrival

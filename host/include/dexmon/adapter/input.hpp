@@ -23,7 +23,7 @@ constexpr int kPressureNode = 6;
 
 // One value the bus carried, in SI units, before the YAML's encoder offset and sign.
 struct Reading {
-    enum Kind : uint8_t { SYNC, JOINT, MOTOR, PRESSURE, NMT };
+    enum Kind : uint8_t { SYNC, JOINT, MOTOR, PRESSURE, NMT, EMCY };
     Kind kind = SYNC;
     uint8_t joint = 0;          // JOINT, MOTOR: 1..6
     int16_t counter = -1;       // SYNC: its counter 1..240, -1 without one
@@ -31,8 +31,10 @@ struct Reading {
     uint16_t flags_mask = 0;    // which FLAG_* bits this frame speaks for
     double a = 0, b = 0, c = 0; // JOINT: q_rad, qd_rad_s; MOTOR: current_a, speed_rad_s, winding_temp_c;
                                 // PRESSURE: pressure_pa, oil_temp_c
-    bool fault = false;         // PRESSURE: sensor fault or over range
+    bool fault = false;         // PRESSURE: sensor fault or over range; JOINT: the drive is in FAULT (CiA 402)
     uint8_t nmt = 0;            // NMT: the node's CiA 301 state (0 boot-up, 4 stopped, 5 operational, 127 pre-op)
+    uint16_t code = 0;          // EMCY: the CiA 301 error code (0x0000: error reset)
+    uint8_t error_register = 0; // EMCY: the node's 0x1001
 };
 
 // What one frame is: its message slot (-1: no message the adapter knows), its sender's node
@@ -63,6 +65,10 @@ struct NodeInfo {
     // Liveness: a heartbeat (NMT readings) judged after its first one (CiA 301), else any
     // accepted frame of the node.
     bool heartbeat = true;
+    // CiA 301 heartbeat consumer: never lost before its first heartbeat (else also lost when
+    // it sends frames but no heartbeat).
+    bool lost_only_after_heartbeat = false;
+    int64_t lost_after_us = 0; // lost this long after its last heartbeat; 0: bus.node_lost_s
 };
 
 class Adapter {

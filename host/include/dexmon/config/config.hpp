@@ -47,13 +47,32 @@ struct EncodersConfig {
     std::array<int, kJoints> sign{}; // +1 or -1
 };
 
+// What the arm's bus speaks (bus.protocol): this project's own frames, CANopen CiA 402 drives
+// and a CiA 404 sensor (adapter/canopen_adapter.hpp), or a vendor protocol given by a DBC.
+enum class BusProtocol : int { dexmon, canopen, dbc };
+
+// bus.canopen.joints.NAME and bus.canopen.pressure: one CANopen node, its DCF (or EDS) with
+// the PDO mapping and the scaling objects a listener cannot read by SDO.
+struct CanopenNodeConfig {
+    std::string file;               // resolved like urdf
+    int joint = 0;                  // joints only: 1..6
+    int node_id = 0;                // 0: the DCF's [DeviceComissioning] NodeID
+    double heartbeat_timeout_s = 0; // lost this long after its last heartbeat; 0: bus.node_lost_s
+};
+struct CanopenConfig {
+    std::map<std::string, CanopenNodeConfig> joints; // by name (ros2_canopen bus.yml's nodes)
+    CanopenNodeConfig pressure;
+};
+
 // The bus's timing as the receiver judges it (doc/PROTOCOL.md "Timing and timeouts").
 struct BusConfig {
+    BusProtocol protocol = BusProtocol::dexmon;
     double sync_period_s = 0.002;
     double joint_stale_periods = 3;
     double pressure_stale_s = 0.1;
     double node_lost_s = 3.0;
     double partial_after_periods = 1.5;
+    CanopenConfig canopen; // protocol canopen
 };
 
 struct PublishConfig {

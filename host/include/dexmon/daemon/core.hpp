@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "dexmon/adapter/dexmon_adapter.hpp"
+#include "dexmon/adapter/make_adapter.hpp"
 #include "dexmon/alarm/bank.hpp"
 #include "dexmon/can/frame_source.hpp"
 #include "dexmon/command/command.hpp"
@@ -125,6 +125,7 @@ private:
     void alarm_changed(const alarm::Slot& s, int64_t t_us) noexcept override;
     void log_sync_mode(int64_t t, bool changed = true) noexcept;
     void node_inputs(int64_t t) noexcept;
+    void emcy(const adapter::Reading& r, int64_t t) noexcept;
     void apply_command(const command::Command& c, int64_t recv_us, int64_t apply_us) noexcept;
     void reject(command::Verdict v, const command::Command& c, size_t n, int64_t recv_us) noexcept;
     bool journal_budget(int64_t recv_us) noexcept; // one more rejection may be journaled

@@ -35,9 +35,10 @@ enum class BusState : int8_t { ERROR_ACTIVE = 0, ERROR_WARNING = 1, ERROR_PASSIV
 //   (the start) or BUS_OFF (the controller is receiving again) -> ERROR_ACTIVE.
 // Node heard: a node's first accepted frame after start; until then it is awaited (CiA 301:
 //   a heartbeat consumer starts with the producer's first message) and never lost.
-// Node lost: a heard node is lost when more than node_lost_us passed since its last heartbeat
-//   (an accepted NMT reading), or since its first frame if it never sent one. node_lost_at_us
-//   of a node never heard counts from the monitor's start.
+// Node lost: a heard node is lost when more than node_lost_us (its NodeInfo::lost_after_us
+//   when set) passed since its last heartbeat (an accepted NMT reading), or since its first
+//   frame if it never sent one (never, for a node lost_only_after_heartbeat: CiA 301).
+//   node_lost_at_us of a node never heard counts from the monitor's start.
 class BusMonitor {
 public:
     // The adapter outlives the monitor; its message and node lists size the counts.

@@ -51,14 +51,15 @@ struct AssemblerParams {
 AssemblerParams assembler_params(const Config& cfg);
 
 struct JointSample {
-    double q_rad = 0;      // after offset and sign
-    double qd_rad_s = 0;   // node estimate, after sign
-    double qdd_rad_s2 = 0; // filtered differentiation of qd (see SampleAssembler)
-    uint16_t flags = 0;    // kFlag*
-    bool present = false;  // its JOINT_STATE is in this set
-    bool seen = false;     // a valid JOINT_STATE was ever received
-    bool stale = false;    // none for joint_stale_us
-    int64_t rx_us = 0;     // rx time of the frame the values come from
+    double q_rad = 0;         // after offset and sign
+    double qd_rad_s = 0;      // node estimate, after sign
+    double qdd_rad_s2 = 0;    // filtered differentiation of qd (see SampleAssembler)
+    uint16_t flags = 0;       // kFlag*
+    bool drive_fault = false; // its drive reports FAULT (CiA 402), as of its latest JOINT reading
+    bool present = false;     // its JOINT_STATE is in this set
+    bool seen = false;        // a valid JOINT_STATE was ever received
+    bool stale = false;       // none for joint_stale_us
+    int64_t rx_us = 0;        // rx time of the frame the values come from
     double motor_current_a = 0, motor_speed_rad_s = 0, winding_temp_c = 0; // latest JOINT_MOTOR
     bool motor_seen = false;
     int64_t motor_rx_us = 0; // rx time of that JOINT_MOTOR
