@@ -191,6 +191,11 @@ alarms:
     deadband_factor: 0.1
     on_delay_s: 10.0
     off_delay_s: 10.0
+  DRIVE_FAULT:                  # a joint's CiA 402 drive reports FAULT (bus.protocol canopen)
+    enabled: true
+    severity: critical
+    on_delay_s: 0.0
+    off_delay_s: 0.5
 
 suppression:                    # ISA-18.2 suppressed by design: the plant states of suppressed_when
   launch_recovery_mpa: [0, 0.005]   # pressure band on deck and in the splash zone (0.5 m of water)

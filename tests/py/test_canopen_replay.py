@@ -177,3 +177,40 @@ def test_canopen_replay_dexterity(runs):
             e = eval_i_mean(js, dex)
             assert abs(e - dex.i_mean_m) <= 1e-9 * abs(dex.i_mean_m), (k, e, dex.i_mean_m)
 
+
+def raised(msgs, code):
+    """(instance, utime) of each raise of an alarm (its first message active), in order."""
+    out, active = [], set()
+    for m in msgs["DEXMON_ALARM"]:
+        if m.code != code:
+            continue
+        if m.active and m.instance not in active:
+            out.append((m.instance, m.utime))
+        (active.add if m.active else active.discard)(m.instance)
+    return out
+
+
+DRIVE_FAULT = 15  # alarm_t.CODE_DRIVE_FAULT (alarm/table.hpp kCodeDriveFault)
+
+
+@pytest.mark.no_san
+def test_canopen_replay_drive_fault_emcy_node_lost(runs):
+    """Joint 3's drive in FAULT 6.0..6.3 s (proto_*.scenario: its encoder fault): DRIVE_FAULT
+    raised once for joint 3 at the first set whose statusword says FAULT, cleared after; the
+    two EMCYs (0x7305, then the reset) said in the log, named; node 5 silent 14..18 s: NODE_LOST
+    raised once for it, as in the dexmon run; no other node lost, no other drive faulted."""
+    (dx, _), (co, err) = runs
+    b = sets(co)
+    first = next(y for y in b if not y.valid and y.invalid_reasons & dexterity_t.INVALID_ENCODER_FAULT)
+    assert raised(co, DRIVE_FAULT) == [(3, first.utime)]
+    last = [m for m in co["DEXMON_ALARM"] if m.code == DRIVE_FAULT][-1]
+    assert not last.active
+    assert raised(dx, DRIVE_FAULT) == []
+    emcy = [line for line in err.splitlines() if "EMCY" in line]
+    assert len(emcy) == 2, err
+    assert "EMCY from joint 3: error code 0x7305 (incremental sensor 1 fault), error register 0x21" in emcy[0]
+    assert "error code 0x0000 (error reset or no error)" in emcy[1]
+    lost_co, lost_dx = raised(co, alarm_t.CODE_NODE_LOST), raised(dx, alarm_t.CODE_NODE_LOST)
+    print(f"NODE_LOST canopen {lost_co}, dexmon {lost_dx}")
+    assert [i for i, _ in lost_co] == [5] and [i for i, _ in lost_dx] == [5]
+    assert abs(lost_co[0][1] - lost_dx[0][1]) <= 20000  # the alarm tick (10 ms) and the heartbeats' frames

@@ -334,9 +334,11 @@ void test_alarm_rules_each_row_active_and_back(void**)
             if (alarm::table().rows[i].code == c.code) covered[size_t(i)] = true;
     }
     for (int i = 0; i < alarm::table().n; ++i) {
-        const int32_t code = alarm::table().rows[i].code; // the estimate's rows: test_alarm_rules_measured_rows
+        // the estimate's rows: test_alarm_rules_measured_rows; DRIVE_FAULT needs a CiA 402 drive
+        // (this arm speaks the dexmon protocol): tests/py/test_canopen_replay.py
+        const int32_t code = alarm::table().rows[i].code;
         if (!covered[size_t(i)] && code != DEXMON_ALARM_T_CODE_OIL_VISCOSITY_DEVIATION &&
-            code != DEXMON_ALARM_T_CODE_SEAL_FRICTION_HIGH)
+            code != DEXMON_ALARM_T_CODE_SEAL_FRICTION_HIGH && code != alarm::kCodeDriveFault)
             fail_msg("row %s has no case", alarm::table().rows[i].name);
     }
 }

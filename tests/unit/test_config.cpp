@@ -78,7 +78,7 @@ void test_config_shipped_defaults(void**)
     assert_true(depth.value[0] == 110 && depth.severity == alarm::Severity::CRITICAL);
     assert_true(c.alarms.at("NEAR_SINGULAR").value[1] == 100); // condition_max
     assert_true(std::isnan(c.alarms.at("SENSOR_STALE").value[0]));
-    assert_int_equal(c.alarms.size(), 12); // every section of the YAML; CAN_INTERFACE_DOWN, JOURNAL_FAILED are not
+    assert_int_equal(c.alarms.size(), 13); // every section of the YAML; CAN_INTERFACE_DOWN, JOURNAL_FAILED are not
     assert_true(c.alarms.at("BUS_SILENT").value[0] == 0.1 && c.alarms.at("SENSOR_STALE").on_delay_s == 0.3);
     assert_true(c.alarms.at("DEPTH_RATING").suppressed_when == alarm::kLaunchRecovery &&
                 !c.alarms.at("DEPTH_RATING").latching);

@@ -51,6 +51,7 @@ Section alarm_section(const Descriptor& d)
     s.name = d.name;
     s.doc =
         std::string("unit ") + d.unit + ", " + (d.direction == Direction::LOW ? "below" : "above") + " its threshold";
+    if (d.yaml_optional) s.presence = Section::Presence::optional;
     s.at = [](void* parent, const std::string& name) -> void* { return &(*static_cast<AlarmsConfig*>(parent))[name]; };
     s.fields.push_back(config::flag("enabled", member<&AlarmConfig::enabled>(), "false: never raised"));
     if (d.yaml_severity)

@@ -38,6 +38,12 @@ double rule_seal_friction(const Inputs& in, int j, const std::array<double, 2>&)
     return in.friction_identified[size_t(j)] ? in.friction_factor[size_t(j)] : kNaN;
 }
 
+// A joint's drive in FAULT (CiA 402 statusword); unavailable until the joint's first reading.
+double rule_drive_fault(const Inputs& in, int j, const std::array<double, 2>&)
+{
+    return in.joint_seen[size_t(j)] ? state(in.drive_fault[size_t(j)]) : kNaN;
+}
+
 double rule_pressure(const Inputs& in, int, const std::array<double, 2>&)
 {
     return in.pressure_ok ? in.pressure_mpa : kNaN;
@@ -138,6 +144,9 @@ const Descriptor kRows[] = {
      {DEXMON_ALARM_T_CODE_JOURNAL_FAILED, "JOURNAL_FAILED", "1", kSingle, Direction::HIGH, kOnTick, false,
       {},
       setting_state, rule_journal_failed, &kJournalFailed},
+     {kCodeDriveFault, "DRIVE_FAULT", "1", kEachJoint, Direction::HIGH, kOnSet, true,
+      {},
+      setting_state, rule_drive_fault, nullptr, nullptr, true},
 };
 // clang-format on
 

@@ -245,6 +245,10 @@ void Core::set_inputs(const state::SampleSet& s, const Validity& v) noexcept
     inputs_.condition_number = res_.condition_number;
     inputs_.pressure_ok = s.pressure_seen && !s.pressure_stale && !s.pressure_fault;
     inputs_.pressure_mpa = s.pressure_pa * 1e-6;
+    for (int j = 0; j < kJoints; ++j) {
+        inputs_.joint_seen[size_t(j)] = s.joints[size_t(j)].seen;
+        inputs_.drive_fault[size_t(j)] = s.joints[size_t(j)].drive_fault;
+    }
     for (int j = 0; j < kJoints; ++j)
         inputs_.motor_disabled[size_t(j)] =
             s.joints[size_t(j)].seen && !(v.flags[size_t(j)] & state::kFlagMotorEnabled);

@@ -24,6 +24,8 @@ struct Inputs {
     double viscosity_ratio = 1; // measured / table
     std::array<bool, kJoints> friction_identified{};
     std::array<double, kJoints> friction_factor{}; // measured / configured seal friction
+    std::array<bool, kJoints> joint_seen{};        // a JOINT reading of the joint came
+    std::array<bool, kJoints> drive_fault{};       // its drive reports FAULT (CiA 402), as of the set
 
     // The bus at the tick (rows clocked kOnTick / kOnBusChange).
     std::array<bool, kJoints> joint_stale{};

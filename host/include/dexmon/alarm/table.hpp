@@ -43,6 +43,9 @@ inline constexpr Instances kEachNode{7, {{1, 2, 3, 4, 5, 6, 16}}, true}; // join
 static_assert(kEachJoint.n == kJoints && kEachNode.n == kInputNodes, "one instance per joint, per node");
 inline constexpr Instances kTwoLevels{2, {{1, 2}}}; // 1 warning, 2 critical
 
+// Codes of alarm_t.lcm still to come (one constant there each).
+constexpr int32_t kCodeDriveFault = 15; // alarm_t.CODE_DRIVE_FAULT
+
 // A numeric field of the row's YAML section, its unit in its name: the value must lie in
 // [min, max] (min excluded when min_open) and, when `below` names another field of the
 // section, be below that one; doc is its line in dexmon.yaml(5).
@@ -82,6 +85,7 @@ struct Descriptor {
     // its threshold, before any delay), this row's value is unavailable: one alarm stands for
     // one cause. That row comes earlier in the table (it is judged first on a shared clock).
     const char* first_out = nullptr;
+    bool yaml_optional = false; // its section may be left out of the YAML (the alarm is then off)
     bool value_alarm() const { return keys[0].name != nullptr; } // text "v unit below t unit", else "active"
 };
 
