@@ -184,8 +184,12 @@ public:
         }
         open_publisher();
         evaluator_ = std::make_unique<dexmon::daemon::EvaluatorModel>(model_, cfg_);
-        core_ =
-            std::make_unique<dexmon::daemon::Core>(cfg_, *evaluator_, *pub_, log_, src_->name(), latency(), mono_ns);
+        try { // the core's input adapter reads the files bus.protocol names (DCFs)
+            core_ = std::make_unique<dexmon::daemon::Core>(cfg_, *evaluator_, *pub_, log_, src_->name(), latency(),
+                                                           mono_ns);
+        } catch (const std::exception& e) {
+            throw StartError{e.what(), 2};
+        }
         ops_ = std::make_unique<dexmond::Operations>(*core_);
         try {
             ops_->start(cfg_, args_.config, src_->name(), realtime_us());

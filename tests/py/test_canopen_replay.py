@@ -214,3 +214,21 @@ def test_canopen_replay_drive_fault_emcy_node_lost(runs):
     print(f"NODE_LOST canopen {lost_co}, dexmon {lost_dx}")
     assert [i for i, _ in lost_co] == [5] and [i for i, _ in lost_dx] == [5]
     assert abs(lost_co[0][1] - lost_dx[0][1]) <= 20000  # the alarm tick (10 ms) and the heartbeats' frames
+
+
+def test_canopen_replay_bad_dcf(tmp_path):
+    """A DCF the YAML names that is missing or wrong: dexmond exits 2 at start, naming the
+    file (and the line of what is wrong), before it reads a frame."""
+    bad = tmp_path / "j2.dcf"
+    text = open(os.path.join(CO_DIR, "deepsea_drive_j2.dcf")).read()
+    bad.write_text(text.replace("DefaultValue=0x60640020", "DefaultValue=0x60640028", 1))
+    head = text[:text.index("[1A00sub2]")].count("\n") + 1  # the line of the object's section
+    cfg = canopen_yaml(tmp_path)
+    for dcf, want in ((str(tmp_path / "none.dcf"), f"{tmp_path}/none.dcf: cannot open the file"),
+                      (str(bad), f"{bad}:{head}: object 0x1A00 sub 2 maps 40 bits of an object of 32 bits")):
+        text_cfg = open(cfg).read().replace(f"{CO_DIR}/deepsea_drive_j2.dcf", dcf)
+        path = tmp_path / "bad.yaml"
+        path.write_text(text_cfg)
+        p = subprocess.run([DEXMOND, "--replay", os.path.join(DATA, "proto_canopen.log.gz"), "--fast", "--exit-at-end",
+                            "--config", str(path), "--lcm-url", "memq://"], capture_output=True, text=True, timeout=60)
+        assert p.returncode == 2 and want in p.stderr, p.stderr
