@@ -22,6 +22,7 @@ extern "C" {
 #include <unistd.h>
 
 #include "dexmon/adapter/canopen_adapter.hpp"
+#include "dexmon/state/bus_monitor.hpp"
 #include "dexmon/util/config_error.hpp"
 
 using namespace dexmon::adapter;
@@ -229,6 +230,47 @@ void test_canopen_adapter_dcf_errors(void**)
     rmdir(dir);
 }
 
+const Step& step_named(const char* what)
+{
+    for (const Step& s : kSteps)
+        if (std::strcmp(s.what, what) == 0) return s;
+    fail_msg("no step '%s'", what);
+    return kSteps[0];
+}
+
+// CiA 301: a heartbeat consumer judges a node from its first heartbeat on. Joint 3's PDOs for
+// 10 s without a heartbeat: heard, never lost; its first heartbeat at 10 s, then PDOs only: lost
+// once bus.node_lost_s (3 s) passed since it. The pressure node: its own 2.5 s.
+void test_canopen_adapter_node_lost_after_first_heartbeat(void**)
+{
+    CanopenAdapter a(example());
+    dexmon::state::BusMonitor mon(a, 3000000);
+    const Step& pdo = step_named("TPDO1 joint 3, operation enabled: the group waits for TPDO3");
+    const Step& hb = step_named("heartbeat OPERATIONAL");
+    const Step& env = step_named("pressure TPDO1 123456: waits for the status");
+    const int64_t t0 = 1765000000000000;
+    auto feed = [&](const Step& s, int64_t t) {
+        dexmon::can::Frame f = frame(s);
+        f.rx_us = t;
+        mon.on_frame(f);
+    };
+    for (int64_t t = t0; t < t0 + 10000000; t += 2000) feed(pdo, t);
+    assert_true(mon.node_heard(2));
+    assert_false(mon.node_lost(2, t0 + 10000000));
+    feed(hb, t0 + 10000000);
+    for (int64_t t = t0 + 10000000; t <= t0 + 13000000; t += 2000) feed(pdo, t);
+    assert_false(mon.node_lost(2, t0 + 13000000));
+    assert_true(mon.node_lost(2, t0 + 13000001));
+    assert_int_equal(mon.node_nmt_state(2), 5);
+    dexmon::can::Frame h = frame(hb);
+    h.id = 0x710; // the pressure node's heartbeat
+    h.rx_us = t0 + 14000000;
+    mon.on_frame(h);
+    feed(env, t0 + 15000000);
+    assert_false(mon.node_lost(kPressureNode, t0 + 16500000));
+    assert_true(mon.node_lost(kPressureNode, t0 + 16500001));
+}
+
 void test_canopen_adapter_decode_allocates_nothing(void**)
 {
     CanopenAdapter a(example());
@@ -250,6 +292,7 @@ int main()
         cmocka_unit_test(test_canopen_adapter_reset),
         cmocka_unit_test(test_canopen_adapter_messages),
         cmocka_unit_test(test_canopen_adapter_dcf_errors),
+        cmocka_unit_test(test_canopen_adapter_node_lost_after_first_heartbeat),
         cmocka_unit_test(test_canopen_adapter_decode_allocates_nothing),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
