@@ -1,7 +1,8 @@
-# Input adapters' pure parts: the DBC reader and frame decoder (host/src/adapter), a library
-# with no LCM, alarm or daemon dependency (it links alone; ConfigError is header-only).
-# (The protocols' adapters, host/src/adapter/*_adapter.cpp, are the daemon library's, which
-# also holds these objects: the adapters read their DCF and DBC files with them.)
+# Input adapters' pure parts: the DBC reader and frame decoder, the signal map (yaml-cpp)
+# (host/src/adapter), a library with no LCM, alarm or daemon dependency (ConfigError is
+# header-only; a program that reads a signal map links -lyaml-cpp). (The protocols'
+# adapters, host/src/adapter/*_adapter.cpp, are the daemon library's, which also holds these
+# objects: the adapters read their DCF and DBC files with them.)
 DEXMON_ADAPTER_SRCS := $(filter-out %_adapter.cpp,$(sort $(wildcard host/src/adapter/*.cpp)))
 DEXMON_ADAPTER_LIB  := $(OUT)/lib/libdexmon_adapter.a
 ALL_BINS += $(DEXMON_ADAPTER_LIB)
@@ -20,3 +21,17 @@ $(DBC_DECODE_TOOL): $(call obj,tests/py/tools/dxm_dbc_decode.cpp) $(DEXMON_ADAPT
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^
 TEST_DEPS += $(DBC_DECODE_TOOL)
+
+# The DBC adapter (the daemon library's) on frames cantools encodes (tests/unit/test_dbc_adapter.cpp).
+# (host/daemon/build.mk comes after this fragment: its libraries by their paths.)
+ADAPTER_DAEMON_LIBS := $(OUT)/lib/libdexmon_daemon.a $(DEXMON_ADAPTER_LIB) $(OUT)/lib/libdxm_fw.a
+TEST_LIBS_test_dbc_adapter   := $(ADAPTER_DAEMON_LIBS)
+TEST_LDLIBS_test_dbc_adapter := -lyaml-cpp
+$(call obj,tests/unit/test_dbc_adapter.cpp): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
+
+# The adapters over a whole recording (tests/py/test_dbc_adapter.py).
+ADAPTER_DUMP_TOOL := $(OUT)/bin/dxm_adapter_dump
+$(ADAPTER_DUMP_TOOL): $(call obj,tests/py/tools/dxm_adapter_dump.cpp) $(ADAPTER_DAEMON_LIBS)
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -o $@ $^ -lyaml-cpp -lz
+TEST_DEPS += $(ADAPTER_DUMP_TOOL)
