@@ -6,8 +6,9 @@
 DEXMON_ADAPTER_SRCS := $(filter-out %_adapter.cpp,$(sort $(wildcard host/src/adapter/*.cpp)))
 DEXMON_ADAPTER_LIB  := $(OUT)/lib/libdexmon_adapter.a
 ALL_BINS += $(DEXMON_ADAPTER_LIB)
-# raw * factor + offset as cantools (Python) rounds it: no fused multiply-add.
-$(call obj,$(DEXMON_ADAPTER_SRCS)): CXXFLAGS += -ffp-contract=off
+# raw * factor + offset as cantools (Python) rounds it, and the map's scale to SI after it: no
+# fused multiply-add.
+$(call obj,$(DEXMON_ADAPTER_SRCS) host/src/adapter/dbc_adapter.cpp): CXXFLAGS += -ffp-contract=off
 
 $(DEXMON_ADAPTER_LIB): $(call obj,$(DEXMON_ADAPTER_SRCS))
 	@mkdir -p $(@D)
