@@ -213,3 +213,41 @@ def test_dbc_adapter_environment_and_heartbeats_equal_truth(samples):
     hb = [(fid - 0x700, d[0]) for _, fid, d in ref.other if 0x700 <= fid <= 0x77F]
     node_ids = [1, 2, 3, 4, 5, 6, 16]
     assert [(node_ids[n], s) for _, n, s in ours.other] == hb
+
+
+def sets(*args):
+    p = dump("--sets", *args)
+    assert p.returncode == 0, p.stderr
+    return [json.loads(x) for x in p.stdout.splitlines()[1:]]
+
+
+@pytest.mark.no_san
+def test_dbc_adapter_sample_sets_equal_dexmon_adapter():
+    """The sample sets a state::SampleAssembler closes from the DBC adapter's readings of the
+    vendor recording and from the dexmon adapter's of the dexmon recording: as many, at the same
+    SYNC instants (but the few that frame lengths moved), the same counters, completeness,
+    joints present and stale, pressure stale and fault; q and qd within half a step of the
+    vendor's encoding outside qd's memory of a moved SYNC, and q-double-dot within what that
+    qd error can make of it (2 bound / dt through a low pass of gain 1). (Motor values and
+    the pressure land in the set of their SYNC or the next as each protocol's arbitration
+    orders its frames: their readings are compared above.)"""
+    ours = sets("dbc", DBC, MAP, LOG)
+    ref = sets("dexmon", os.path.join(ROOT, "tests", "data", "proto_dexmon.log.gz"))
+    assert len(ours) == len(ref) == 11999
+    same_t = np.array([a["t"] == b["t"] for a, b in zip(ours, ref)])
+    assert (~same_t).sum() <= 24
+    for k in ("c", "partial", "mask", "pstale", "pfault"):
+        assert [a[k] for a in ours] == [b[k] for b in ref], k
+    assert [[j[6] for j in a["j"]] for a in ours] == [[j[6] for j in b["j"]] for b in ref]
+    print(f"sets: {len(ours)}, {sum(a['partial'] for a in ours)} partial (joint 5 silent), "
+          f"{(~same_t).sum()} at moved SYNC instants")
+    bad = np.convolve(~same_t, np.ones(VELOCITY_MEMORY + 1))[:len(same_t)] > 0
+    col = lambda s, i: np.array([[hexf(j[i]) for j in x["j"]] for x in s])[~bad]
+    q_ref = col(ref, 0)
+    bounds = {"q": np.array([half_step("vendor", "q_rad", q_ref[:, j], j + 1) for j in range(6)]).T + 1e-12,
+              "qd": math.radians(0.002) / 2 + 1e-12}
+    bounds["qdd"] = 2 * bounds["qd"] / 0.002
+    for i, name in enumerate(("q", "qd", "qdd")):
+        d = np.abs(col(ours, i) - col(ref, i))
+        print(f"sets: {name} max |diff| {d.max():.3g} over {len(d)} sets, bound {np.max(bounds[name]):.3g}")
+        assert np.all(d <= bounds[name]), name
