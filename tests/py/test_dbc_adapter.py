@@ -89,7 +89,6 @@ def got_readings(rec):
     return out
 
 
-@pytest.mark.no_san
 def test_dbc_adapter_equals_cantools(run):
     """Each of the recording's frames: the message cantools finds, verdict OK (the counters run
     +1, no frame is short), and the readings cantools' values give, equal to the last bit."""
@@ -137,7 +136,6 @@ def samples(run):
     return adapter_samples(run), decode_dexmon()
 
 
-@pytest.mark.no_san
 @pytest.mark.parametrize("table,quantity,memory", [("state", "q_rad", 0), ("state", "qd_rad_s", VELOCITY_MEMORY),
                                                    ("motor", "i_a", 0)])
 def test_dbc_adapter_joint_values_equal_truth(samples, table, quantity, memory):
@@ -167,7 +165,6 @@ def dexmon_winding():
     return s
 
 
-@pytest.mark.no_san
 def test_dbc_adapter_flags_and_winding_equal_truth(samples):
     """encoder_fault at every sample as dexmon's (joint 3's fault 150 SYNCs), motor_enabled
     as dexmon's outside it;
@@ -192,7 +189,6 @@ def test_dbc_adapter_flags_and_winding_equal_truth(samples):
     assert worst <= 0.5 + 1e-9
 
 
-@pytest.mark.no_san
 def test_dbc_adapter_environment_and_heartbeats_equal_truth(samples):
     """Pressure and oil temperature at each of dexmon's 20 ms samples within half a step of the
     vendor's encoding; the fault where dexmon's sensor_fault or over_range is; the NMT readings
@@ -221,7 +217,6 @@ def sets(*args):
     return [json.loads(x) for x in p.stdout.splitlines()[1:]]
 
 
-@pytest.mark.no_san
 def test_dbc_adapter_sample_sets_equal_dexmon_adapter():
     """The sample sets a state::SampleAssembler closes from the DBC adapter's readings of the
     vendor recording and from the dexmon adapter's of the dexmon recording: as many, at the same
