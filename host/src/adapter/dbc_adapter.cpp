@@ -62,10 +62,15 @@ DbcAdapter::DbcAdapter(DbcDatabase db, SignalMap map) : db_(std::move(db)), map_
 int DbcAdapter::add_input(const MapInput& in, int node, Role role)
 {
     if (!in.mapped()) return -1;
+    const DbcSignal& sig = db_.messages[size_t(in.message)].signals[size_t(in.signal)];
     Input i;
     i.in = &in;
+    i.signal = uint16_t(in.signal);
     i.node = node;
     i.role = role;
+    i.checked = role == Role::kNmt || sig.type == ValueType::kFloat32 || sig.type == ValueType::kFloat64;
+    i.scale = in.scale;
+    i.offset = in.offset;
     inputs_.push_back(i);
     return int(inputs_.size() - 1);
 }
@@ -91,6 +96,7 @@ void DbcAdapter::add_slots()
         const Input& in = inputs_[i];
         Slot& s = slots_[size_t(slot_of_[size_t(in.in->message)])];
         s.inputs.push_back(int(i));
+        if (in.checked) s.checks.push_back(int(i));
         if (in.in->period_us) s.period_us = in.in->period_us;
         if (!s.line) s.line = in.in->line;
         if (in.node >= 0) s.node = s.node == -1 || s.node == in.node ? in.node : -2; // -2: several
@@ -163,21 +169,21 @@ void DbcAdapter::decode(const can::Frame& f, Decoded& d) noexcept
     emit(s, d);
 }
 
-// Every mapped value of the frame usable: floats finite, heartbeat values mapped.
+// Every mapped value of the frame usable: floats finite, heartbeat values mapped (the only
+// inputs that can be otherwise: a scaled integer is always finite).
 bool DbcAdapter::valid(const Slot& s) const noexcept
 {
-    const DbcMessage& m = db_.messages[size_t(s.message)];
-    for (int i : s.inputs) {
+    for (int i : s.checks) {
         const Input& in = inputs_[size_t(i)];
-        const DbcValue& v = values_[size_t(in.in->signal)];
+        const DbcValue& v = values_[in.signal];
         if (!v.present) continue;
         if (!std::isfinite(v.physical)) return false;
-        if (in.role == Role::kNmt && nmt_of(*in.in, raw_integer(m.signals[size_t(in.in->signal)], v)) < 0) return false;
+        if (in.role == Role::kNmt && nmt_of(*in.in, in.raw(v)) < 0) return false;
     }
     return true;
 }
 
-int DbcAdapter::nmt_of(const MapInput& in, __int128 raw) noexcept
+int DbcAdapter::nmt_of(const MapInput& in, int64_t raw) noexcept
 {
     if (in.states.empty())
         return raw == DXM_NMT_BOOTUP || raw == DXM_NMT_STOPPED || raw == DXM_NMT_OPERATIONAL ||
@@ -225,26 +231,21 @@ void DbcAdapter::counter_verdict(const Slot& s, Decoded& d) noexcept
 
 void DbcAdapter::update(const Slot& s) noexcept
 {
-    const DbcMessage& m = db_.messages[size_t(s.message)];
     for (int i : s.inputs) {
         Input& in = inputs_[size_t(i)];
-        const DbcValue& v = values_[size_t(in.in->signal)];
+        const DbcValue& v = values_[in.signal];
         if (!v.present) continue;
-        const __int128 raw = raw_integer(m.signals[size_t(in.in->signal)], v);
         switch (in.role) {
-        case Role::kValue: in.value = v.physical * in.in->scale + in.in->offset; break;
-        case Role::kFlag: in.value = flag_value(*in.in, int64_t(raw)); break;
-        case Role::kNmt: in.value = nmt_of(*in.in, raw); break;
-        case Role::kCounter: in.value = double(raw); break;
+        case Role::kValue: in.value = v.physical * in.scale + in.offset; break;
+        case Role::kFlag: in.value = flag_value(*in.in, in.raw(v)); break;
+        case Role::kNmt: in.value = nmt_of(*in.in, in.raw(v)); break;
+        case Role::kCounter: in.value = double(in.raw(v)); break;
         }
         in.seen = true;
     }
 }
 
-bool DbcAdapter::present(int i) const noexcept
-{
-    return i >= 0 && values_[size_t(inputs_[size_t(i)].in->signal)].present;
-}
+bool DbcAdapter::present(int i) const noexcept { return i >= 0 && values_[inputs_[size_t(i)].signal].present; }
 
 void DbcAdapter::flags_of(int joint, Reading& r) const noexcept
 {

@@ -55,16 +55,24 @@ private:
         bool pressure = false;   // PRESSURE
         int heartbeat = -1;      // NMT of this node slot
         std::vector<int> inputs; // indices into inputs_ of the inputs it carries
+        std::vector<int> checks; // those valid() looks at: floats, heartbeats
         int64_t period_us = 0;
     };
     enum class Role : uint8_t { kValue, kFlag, kNmt, kCounter };
-    // A mapped input and its latest value (SI; 0/1 for a flag; the NMT state; a counter's raw value).
+    // A mapped input and its latest value (SI; 0/1 for a flag; the NMT state; a counter's raw
+    // value), with what the hot path reads of its MapInput copied in.
     struct Input {
         const MapInput* in = nullptr; // into map_
+        uint16_t signal = 0;          // its index in the message
         int node = -1;                // node slot, -1: none
         Role role = Role::kValue;
+        bool checked = false; // a float or a heartbeat (valid() looks at it)
+        double scale = 1, offset = 0;
         double value = 0;
         bool seen = false;
+        // The raw value as an integer: DbcValue::raw is sign-extended (flags, states and
+        // counters are integer signals of at most 64 bits).
+        static int64_t raw(const DbcValue& v) noexcept { return int64_t(v.raw); }
     };
     // The indices into inputs_ of one node's inputs (-1: unmapped).
     struct NodeInputs {
@@ -78,7 +86,7 @@ private:
     void add_readings();
     int slot_of_input(int i) const noexcept;
     bool valid(const Slot& s) const noexcept;
-    static int nmt_of(const MapInput& in, __int128 raw) noexcept;
+    static int nmt_of(const MapInput& in, int64_t raw) noexcept;
     void sync_verdict(const Slot& s, Decoded& d) noexcept;
     void counter_verdict(const Slot& s, Decoded& d) noexcept;
     void update(const Slot& s) noexcept;
