@@ -96,6 +96,8 @@ bus:                            # doc/PROTOCOL.md timing
   #     joint_1: {file: ../../examples/canopen/deepsea_drive_j1.dcf, joint: 1}
   #     ...                     # node_id: the DCF's NodeID unless given; heartbeat_timeout_s:
   #   pressure: {file: ../../examples/canopen/pressure_device.eds, node_id: 16}   # bus.node_lost_s unless given
+  # dbc: ../../examples/dbc/vendor_arm.dbc             # bus.protocol dbc: the vendor's DBC
+  # signal_map: ../../examples/dbc/vendor_arm_map.yaml # and which of its signals is which input
 
 publish:
   channel_prefix: DEXMON_

@@ -41,9 +41,10 @@ TEST_LIBS_test_sample_sets     := $(DAEMON_LIB) $(DAEMON_FW)
 TEST_LIBS_test_bus_monitor     := $(DAEMON_LIB) $(DAEMON_FW)
 # The rules and the commands on a fake model: no model library. The core decodes commands
 # with the generated C of alarm_command_t, whose object also holds publish helpers: -llcm
-# resolves those (never called: no LCM instance); SQLite for the journal, OpenSSL's HMAC.
+# resolves those (never called: no LCM instance); SQLite for the journal, OpenSSL's HMAC;
+# yaml-cpp for the DBC adapter's signal map, which the core's adapter factory reaches.
 TEST_LIBS_test_alarm_rules     := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DEXMON_ALARM_LIB) $(DAEMON_FW) $(LCM_C_LIB)
-TEST_LDLIBS_test_alarm_rules   := -lsqlite3 -lcrypto -llcm
+TEST_LDLIBS_test_alarm_rules   := -lsqlite3 -lcrypto -llcm -lyaml-cpp
 TEST_LIBS_test_daemon_pipeline := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DAEMON_MODEL) $(DAEMON_FW) $(LCM_C_LIB)
 TEST_LDLIBS_test_daemon_pipeline = $(DEXMON_MODEL_LDLIBS) $(DEXMON_OPS_LDLIBS) -lz
 # The alarm life cycle, the bank's commands and suppression, and the core's operator path.

@@ -228,8 +228,14 @@ Section canopen_section()
 
 void bus_rules(const Section&, const void* p, const Check& c)
 {
-    if (self<BusConfig>(p).protocol == BusProtocol::canopen && !c.has_line(c.key("canopen")))
+    const BusConfig& b = self<BusConfig>(p);
+    if (b.protocol == BusProtocol::canopen && !c.has_line(c.key("canopen")))
         c.reject(c.key("protocol"), "canopen needs the section bus.canopen (the nodes' DCF files)");
+    const bool dbc = b.protocol == BusProtocol::dbc;
+    for (const char* k : {"dbc", "signal_map"}) {
+        if (dbc && !c.has_line(c.key(k))) c.reject(c.key("protocol"), std::string("dbc needs bus.") + k);
+        if (!dbc && c.has_line(c.key(k))) c.reject(c.key(k), "is read only with bus.protocol dbc");
+    }
 }
 
 std::vector<Section> bus_sections()
@@ -258,10 +264,15 @@ std::vector<Section> bus_sections()
          row("node_lost_s", member<&B::node_lost_s>(), {0, 3600, true}, "s",
              "a node is lost this long after its last HEARTBEAT"),
          row("partial_after_periods", member<&B::partial_after_periods>(), {0, 1000, true}, "SYNC periods",
-             "a set still incomplete this long after its SYNC is closed partial")});
+             "a set still incomplete this long after its SYNC is closed partial"),
+         config::path("dbc", member<&B::dbc_path>(), false, "protocol dbc: the vendor's DBC (relative to this file)")
+             .opt(),
+         config::path("signal_map", member<&B::signal_map_path>(), false,
+                      "protocol dbc: which DBC signal is which input (relative to this file)")
+             .opt()});
     bus.children = {canopen_section()};
     bus.rules = bus_rules;
-    bus.rules_doc = "protocol canopen needs bus.canopen";
+    bus.rules_doc = "protocol canopen needs bus.canopen; protocol dbc needs bus.dbc and bus.signal_map, and only it";
     out.push_back(bus);
     Section pub = section<&Config::publish>(
         "publish", "the LCM channels",

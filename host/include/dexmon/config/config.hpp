@@ -72,7 +72,9 @@ struct BusConfig {
     double pressure_stale_s = 0.1;
     double node_lost_s = 3.0;
     double partial_after_periods = 1.5;
-    CanopenConfig canopen; // protocol canopen
+    CanopenConfig canopen;       // protocol canopen
+    std::string dbc_path;        // protocol dbc: the vendor's DBC (resolved like urdf)
+    std::string signal_map_path; // protocol dbc: which DBC signal is which input (adapter/dbc_map.hpp)
 };
 
 struct PublishConfig {
