@@ -27,9 +27,19 @@ $(DEXMON_MODEL_LIB): $(call obj,$(DEXMON_MODEL_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
+# The forecast (crossings over pressure, descent rate, guidance): pure, over the evaluator;
+# compiled like it, as it runs the evaluator hundreds of times a forecast.
+DEXMON_FORECAST_SRCS := $(sort $(wildcard host/src/forecast/*.cpp))
+DEXMON_FORECAST_LIB  := $(OUT)/lib/libdexmon_forecast.a
+$(call obj,$(DEXMON_FORECAST_SRCS)): CXXFLAGS += -O3 -DEIGEN_NO_DEBUG
+$(call obj,$(DEXMON_FORECAST_SRCS)): LTO :=
+$(DEXMON_FORECAST_LIB): $(call obj,$(DEXMON_FORECAST_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
 DEXMON_ALARM_SRCS := $(sort $(wildcard host/src/alarm/*.cpp))
 DEXMON_ALARM_LIB  := $(OUT)/lib/libdexmon_alarm.a
-DEXMON_MODEL_LIBS := $(DEXMON_CONFIG_LIB) $(DEXMON_ALARM_LIB) $(DEXMON_SCHEMA_LIB) $(DEXMON_MODEL_LIB)
+DEXMON_MODEL_LIBS := $(DEXMON_CONFIG_LIB) $(DEXMON_ALARM_LIB) $(DEXMON_SCHEMA_LIB) $(DEXMON_FORECAST_LIB) $(DEXMON_MODEL_LIB)
 $(DEXMON_ALARM_LIB): $(call obj,$(DEXMON_ALARM_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
@@ -85,7 +95,8 @@ docs: $(DEXMON_CLI)
 
 # Unit tests of the model: each links the library; they find the shipped files by path.
 DEXMON_MODEL_TESTS := $(patsubst tests/unit/%.cpp,%,$(wildcard tests/unit/test_model_*.cpp \
-                        tests/unit/test_oil.cpp tests/unit/test_dexterity.cpp tests/unit/test_config.cpp))
+                        tests/unit/test_oil.cpp tests/unit/test_dexterity.cpp tests/unit/test_config.cpp \
+                        tests/unit/test_forecast.cpp))
 $(foreach t,$(DEXMON_MODEL_TESTS),$(eval TEST_LIBS_$(t) := $(DEXMON_MODEL_LIBS)) \
                                   $(eval TEST_LDLIBS_$(t) := $(DEXMON_MODEL_LDLIBS)))
 $(call obj,$(patsubst %,tests/unit/%.cpp,$(DEXMON_MODEL_TESTS))): \

@@ -194,9 +194,9 @@ public:
     Evaluator(const ArmModel& model, const EvalParams& params);
     // No heap allocation; sets out.numeric_fault (unsound_quantity) on every call.
     void evaluate(const EvalInput& in, EvalResult& out) noexcept;
-    // After evaluate(in0, out) with in differing from in0 at most in viscosity_factor: the oil,
-    // the bounds and the ellipsoid again for in (the stages that depend on the viscosity),
-    // and out.numeric_fault again.
+    // After evaluate(in0, out) with in differing from in0 at most in viscosity_factor,
+    // pressure_pa or oil_temp_c: the oil, the bounds and the ellipsoid again for in (the stages
+    // that depend on the viscosity), and out.numeric_fault again (the forecast's scan over p).
     void evaluate_viscosity(const EvalInput& in, EvalResult& out) noexcept;
     const ArmModel& model() const { return model_; }
     const EvalParams& params() const { return params_; }

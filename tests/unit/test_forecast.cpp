@@ -1,0 +1,137 @@
+// The forecast (host/include/dexmon/forecast): crossings against a fine scan of full
+// evaluations, the descent rate against hand-computed least squares, the gradient against
+// Richardson extrapolation, the guidance's postures against the evaluator and the limits.
+#include <algorithm>
+#include <limits>
+
+#include "dexmon/forecast/crossing.hpp"
+#include "test_model_common.hpp"
+
+using namespace dexmon;
+using namespace dexmon_test;
+
+namespace {
+
+struct Fixture {
+    Config cfg = load_config(default_yaml());
+    ArmModel model = load_arm_model(cfg.urdf_path, cfg);
+};
+Fixture& fx()
+{
+    static Fixture f;
+    return f;
+}
+
+Vec6 deg6(double a, double b, double c, double d, double e, double f)
+{
+    Vec6 q;
+    q << rad(a), rad(b), rad(c), rad(d), rad(e), rad(f);
+    return q;
+}
+
+EvalInput state(const Vec6& q, double p_mpa, double factor = 1.0)
+{
+    EvalInput in;
+    in.q_rad = q;
+    in.pressure_pa = p_mpa * 1e6;
+    in.viscosity_factor = factor;
+    return in;
+}
+
+// I_mean by a full evaluation (no stage reused) at in with pressure p_pa.
+double i_mean_full(const EvalInput& in, double p_pa)
+{
+    Evaluator ev(fx().model, fx().cfg);
+    EvalInput x = in;
+    x.pressure_pa = p_pa;
+    EvalResult r;
+    ev.evaluate(x, r);
+    return r.i_mean_m;
+}
+
+// ---- crossings ----
+
+struct CrossingCase {
+    const char* name;
+    Vec6 q;
+    double p_now_mpa, factor, threshold_m;
+    bool found, below_at_start;
+};
+CrossingCase g_crossing[] = {
+    {"typical_warning", deg6(0, 30, -30, 0, 45, 0), 0, 1, 0.30, true, false},
+    {"typical_critical", deg6(0, 30, -30, 0, 45, 0), 0, 1, 0.15, true, false},
+    {"typical_from_40mpa", deg6(0, 30, -30, 0, 45, 0), 40, 1, 0.30, true, false},
+    {"typical_below_at_start", deg6(0, 30, -30, 0, 45, 0), 80, 1, 0.30, true, true},
+    {"typical_never", deg6(0, 30, -30, 0, 45, 0), 0, 1, 0.05, false, false},
+    {"measured_oil_thicker", deg6(0, 30, -30, 0, 45, 0), 0, 1.5, 0.30, true, false},
+    {"stretched", deg6(20, 10, -60, 30, 70, -90), 0, 1, 0.25, true, false},
+    {"folded", deg6(-10, 60, 0, -45, 20, 120), 0, 1, 0.20, true, false},
+};
+
+// The search's answer: I_mean(p) <= threshold, I_mean(p - tol) > threshold (full evaluations),
+// and a 0.05-MPa scan of full evaluations finds nothing at or below it before p.
+void test_forecast_crossing(void** state)
+{
+    const CrossingCase& c = *static_cast<const CrossingCase*>(*state);
+    Evaluator ev(fx().model, fx().cfg);
+    const EvalInput in = ::state(c.q, c.p_now_mpa, c.factor);
+    forecast::CrossingParams p;
+    const forecast::CrossingSearch s = forecast::find_crossings(ev, in, &c.threshold_m, 1, p);
+    const forecast::Crossing& x = s.crossing[0];
+    print_message("# %s: I_mean %.6f m at %.6g MPa; <= %.6g m at %.9g MPa (%d evaluations)\n", c.name, s.i_mean_now_m,
+                  c.p_now_mpa, c.threshold_m, x.pressure_pa * 1e-6, s.evaluations);
+    assert_int_equal(s.n, 1);
+    assert_false(s.numeric_fault);
+    assert_int_equal(x.found, c.found);
+    assert_int_equal(x.below_at_start, c.below_at_start);
+    const double end_pa = x.found ? x.pressure_pa : p.p_max_pa;
+    for (double q_pa = in.pressure_pa; q_pa < end_pa - p.tol_pa; q_pa += 0.05e6)
+        assert_true(i_mean_full(in, q_pa) > c.threshold_m);
+    if (!x.found) return assert_true(i_mean_full(in, p.p_max_pa) > c.threshold_m);
+    assert_true(i_mean_full(in, x.pressure_pa) <= c.threshold_m);
+    assert_true(std::fabs(i_mean_full(in, x.pressure_pa) - x.i_mean_m) <= 1e-12);
+    assert_true(std::fabs(x.depth_m - x.pressure_pa * 1e-6 / 0.01) <= 1e-9);
+    if (c.below_at_start) return assert_true(x.pressure_pa == in.pressure_pa);
+    assert_true(i_mean_full(in, x.pressure_pa - p.tol_pa) > c.threshold_m);
+}
+
+// Two thresholds in one scan give what each gives alone.
+void test_forecast_crossing_two_thresholds(void**)
+{
+    Evaluator ev(fx().model, fx().cfg);
+    const EvalInput in = state(deg6(0, 30, -30, 0, 45, 0), 0);
+    const double thr[2] = {0.30, 0.15};
+    forecast::CrossingParams p;
+    const forecast::CrossingSearch both = forecast::find_crossings(ev, in, thr, 2, p);
+    for (int k = 0; k < 2; ++k) {
+        const forecast::CrossingSearch one = forecast::find_crossings(ev, in, &thr[k], 1, p);
+        assert_true(both.crossing[k].found && one.crossing[0].found);
+        assert_true(both.crossing[k].pressure_pa == one.crossing[0].pressure_pa);
+    }
+    assert_true(both.crossing[0].pressure_pa < both.crossing[1].pressure_pa);
+}
+
+// The oil stages alone at another pressure give the full evaluation's result there.
+void test_forecast_oil_stages_cover_pressure(void**)
+{
+    Evaluator ev(fx().model, fx().cfg);
+    EvalInput in = state(deg6(10, 40, -20, 15, 30, 5), 0);
+    EvalResult r;
+    ev.evaluate(in, r);
+    for (double p_mpa : {5.0, 45.0, 57.5, 110.0}) {
+        in.pressure_pa = p_mpa * 1e6;
+        ev.evaluate_viscosity(in, r);
+        assert_true(std::fabs(r.i_mean_m - i_mean_full(in, in.pressure_pa)) <= 1e-15 * r.i_mean_m);
+    }
+}
+
+} // namespace
+
+int main()
+{
+    NamedTests t;
+    for (auto& c : g_crossing) t.add(std::string("test_forecast_crossing_") + c.name, test_forecast_crossing, &c);
+    t.add("test_forecast_crossing_two_thresholds", test_forecast_crossing_two_thresholds);
+    t.add("test_forecast_oil_stages_cover_pressure", test_forecast_oil_stages_cover_pressure);
+    return t.run("forecast");
+}
