@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "dexmon/forecast/crossing.hpp"
+#include "dexmon/forecast/descent_rate.hpp"
 #include "test_model_common.hpp"
 
 using namespace dexmon;
@@ -125,6 +126,85 @@ void test_forecast_oil_stages_cover_pressure(void**)
     }
 }
 
+// ---- descent rate ----
+
+// The header's worked example, by hand: b = 0.9 Pa/s, se = sqrt(0.07), fit at t = 3 s 2.6 Pa.
+void test_forecast_rate_by_hand(void**)
+{
+    forecast::PressureHistory h;
+    const double p[4] = {0, 1, 1, 3};
+    for (int i = 0; i < 4; ++i) h.push(1000000 * i, p[i]);
+    forecast::RateParams rp;
+    rp.min_samples = 3;
+    const forecast::DescentRate d = h.rate(rp);
+    assert_true(d.valid && d.descending);
+    assert_int_equal(d.n, 4);
+    assert_true(std::fabs(d.rate_pa_s - 0.9) <= 1e-14);
+    assert_true(std::fabs(d.stderr_pa_s - std::sqrt(0.07)) <= 1e-14);
+    assert_true(std::fabs(d.pressure_pa - 2.6) <= 1e-14);
+}
+
+struct RateCase {
+    const char* name;
+    int n;                          // samples, 1 s apart from t = 0
+    double p0_pa, b_pa_s, noise_pa; // p = p0 + b t + noise (-1)^i
+    double window_s;
+    bool valid, descending;
+    int n_fitted;
+};
+RateCase g_rate[] = {
+    // a constant descent of 1 m/s (0.01 MPa/s) for two minutes: the last minute fitted
+    {"steady_descent", 120, 20e6, 1e4, 0, 60, true, true, 61},
+    {"steady_descent_noisy", 120, 20e6, 1e4, 2e4, 60, true, true, 61},
+    {"ascent", 120, 60e6, -1e4, 0, 60, true, false, 61},
+    // holding at 4000 m with +-100 Pa of alternating noise: a slope not significantly above 0
+    {"holding_noisy", 120, 40e6, 0, 100, 60, true, false, 61},
+    {"holding_exact", 120, 40e6, 0, 0, 60, true, false, 61},
+    {"too_few", 4, 40e6, 1e4, 0, 60, false, false, 4},
+    // more samples than the ring holds: the newest 512 fitted
+    {"ring_wraps", 1000, 0, 2e3, 0, 2000, true, true, 512},
+};
+
+// Each case against its generating slope: exact without noise; with it within 4 standard
+// errors, and the standard error that of alternating noise e over n samples 1 s apart,
+// e sqrt(n / (n - 2) / sum((t - t_mean)^2)) to 2 % (the fitted line absorbs a little of it).
+void test_forecast_rate(void** state)
+{
+    const RateCase& c = *static_cast<const RateCase*>(*state);
+    forecast::PressureHistory h;
+    for (int i = 0; i < c.n; ++i) h.push(int64_t(1000000) * i, c.p0_pa + c.b_pa_s * i + c.noise_pa * (i % 2 ? -1 : 1));
+    forecast::RateParams rp;
+    rp.window_s = c.window_s;
+    const forecast::DescentRate d = h.rate(rp);
+    assert_int_equal(d.valid, c.valid);
+    assert_int_equal(d.descending, c.descending);
+    assert_int_equal(d.n, c.n_fitted);
+    if (!c.valid) return;
+    const double n = d.n, stt = n * (n * n - 1) / 12;
+    const double se_noise = c.noise_pa * std::sqrt(n / (n - 2) / stt);
+    if (c.noise_pa == 0) {
+        assert_true(std::fabs(d.rate_pa_s - c.b_pa_s) <= 1e-9 * std::max(1.0, std::fabs(c.b_pa_s)));
+        assert_true(d.stderr_pa_s <= 1e-9 * std::max(1.0, std::fabs(c.b_pa_s)));
+        return;
+    }
+    assert_true(std::fabs(d.rate_pa_s - c.b_pa_s) <= 4 * d.stderr_pa_s);
+    assert_true(std::fabs(d.stderr_pa_s - se_noise) <= 0.02 * se_noise);
+}
+
+// Time to a crossing: ahead at the rate; none while ascending or holding, or behind.
+void test_forecast_time_to_crossing(void**)
+{
+    forecast::DescentRate d;
+    d.valid = d.descending = true;
+    d.rate_pa_s = 1e4;
+    d.stderr_pa_s = 100;
+    const forecast::TimeToCrossing t = forecast::time_to_crossing(d, 10e6, 30e6);
+    assert_true(t.valid && std::fabs(t.time_s - 2000) <= 1e-9 && std::fabs(t.stderr_s - 20) <= 1e-9);
+    assert_false(forecast::time_to_crossing(d, 30e6, 10e6).valid);
+    d.descending = false;
+    assert_false(forecast::time_to_crossing(d, 10e6, 30e6).valid);
+}
+
 } // namespace
 
 int main()
@@ -133,5 +213,8 @@ int main()
     for (auto& c : g_crossing) t.add(std::string("test_forecast_crossing_") + c.name, test_forecast_crossing, &c);
     t.add("test_forecast_crossing_two_thresholds", test_forecast_crossing_two_thresholds);
     t.add("test_forecast_oil_stages_cover_pressure", test_forecast_oil_stages_cover_pressure);
+    t.add("test_forecast_rate_by_hand", test_forecast_rate_by_hand);
+    for (auto& c : g_rate) t.add(std::string("test_forecast_rate_") + c.name, test_forecast_rate, &c);
+    t.add("test_forecast_time_to_crossing", test_forecast_time_to_crossing);
     return t.run("forecast");
 }
