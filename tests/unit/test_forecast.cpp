@@ -6,6 +6,7 @@
 
 #include "dexmon/forecast/crossing.hpp"
 #include "dexmon/forecast/descent_rate.hpp"
+#include "dexmon/forecast/guidance.hpp"
 #include "test_model_common.hpp"
 
 using namespace dexmon;
@@ -205,6 +206,93 @@ void test_forecast_time_to_crossing(void**)
     assert_false(forecast::time_to_crossing(d, 10e6, 30e6).valid);
 }
 
+// ---- gradient and guidance ----
+
+// A posture inside the URDF limits, 10 % clear of each, from a seed.
+Vec6 in_limits(unsigned seed)
+{
+    Vec6 q;
+    for (int j = 0; j < 6; ++j) {
+        seed = seed * 1103515245u + 12345u;
+        const double u = ((seed >> 8) & 0xffff) / 65535.0;
+        q[j] = rad(kQminDeg[j] + (kQmaxDeg[j] - kQminDeg[j]) * (0.1 + 0.8 * u));
+    }
+    return q;
+}
+
+struct GradCase {
+    const char* name;
+    Vec6 q;
+    double p_mpa;
+};
+GradCase g_grad[] = {
+    {"typical_70mpa", deg6(0, 30, -30, 0, 45, 0), 70},
+    {"typical_0mpa", deg6(0, 30, -30, 0, 45, 0), 0},
+    {"seed1_30mpa", in_limits(1), 30},
+    {"seed2_90mpa", in_limits(2), 90},
+    {"seed3_110mpa", in_limits(3), 110},
+    {"seed4_50mpa", in_limits(4), 50},
+};
+
+// Central difference (h = 1e-5 rad) against Richardson extrapolation of central differences
+// at h = 2e-4 and 1e-4 rad, (4 D(h/2) - D(h)) / 3: within 1e-6 of the gradient's largest component (a kink of the model
+// within 2e-4 rad costs the extrapolation its h^4 order).
+void test_forecast_gradient(void** state)
+{
+    const GradCase& c = *static_cast<const GradCase*>(*state);
+    Evaluator ev(fx().model, fx().cfg);
+    const EvalInput in = ::state(c.q, c.p_mpa);
+    const Vec6 g = forecast::i_mean_gradient(ev, in, 1e-5);
+    const Vec6 d1 = forecast::i_mean_gradient(ev, in, 2e-4), d2 = forecast::i_mean_gradient(ev, in, 1e-4);
+    const Vec6 rich = (4 * d2 - d1) / 3;
+    const double err = (g - rich).cwiseAbs().maxCoeff() / rich.cwiseAbs().maxCoeff();
+    print_message("# %s: |grad| %.6g m/rad, Richardson vs h = 1e-5: %.3g relative\n", c.name,
+                  rich.cwiseAbs().maxCoeff(), err);
+    assert_true(rich.cwiseAbs().maxCoeff() > 1e-3);
+    assert_true(err <= 1e-6);
+}
+
+// Each suggestion: its I_mean that of a fresh full evaluation there and not below the current
+// one, inside the limits and the step bound; the tool-fixed one's tool point (independent DH
+// kinematics of paper Table 1) within tool_tol_m of where it was.
+void test_forecast_suggest(void** state)
+{
+    const GradCase& c = *static_cast<const GradCase*>(*state);
+    Evaluator ev(fx().model, fx().cfg);
+    const EvalInput in = ::state(c.q, c.p_mpa);
+    const forecast::GuidanceParams gp;
+    const double now = i_mean_full(in, in.pressure_pa);
+    for (int fixed = 0; fixed < 2; ++fixed) {
+        const forecast::Suggestion s =
+            fixed ? forecast::suggest_tool_fixed(ev, in, gp) : forecast::suggest_free(ev, in, gp);
+        EvalInput at = in;
+        at.q_rad = s.q_rad;
+        assert_true(s.i_mean_now_m == now);
+        assert_true(std::fabs(s.i_mean_m - i_mean_full(at, at.pressure_pa)) <= 1e-15 * s.i_mean_m);
+        assert_true(s.i_mean_m >= now);
+        assert_true(s.improved);
+        for (int j = 0; j < 6; ++j) {
+            assert_true(s.q_rad[j] >= rad(kQminDeg[j]) - 1e-12 && s.q_rad[j] <= rad(kQmaxDeg[j]) + 1e-12);
+            assert_true(std::fabs(s.q_rad[j] - c.q[j]) <= gp.step_bound_rad + 1e-12);
+        }
+        const double moved = (dh_fk(s.q_rad).tool - dh_fk(c.q).tool).norm();
+        print_message("# %s %s: I_mean %.6f -> %.6f m in %d steps, %d evaluations, tool moved %.3g m\n", c.name,
+                      fixed ? "tool fixed" : "free", now, s.i_mean_m, s.iterations, s.evaluations, moved);
+        assert_true(std::fabs(s.tool_moved_m - moved) <= 1e-12);
+        if (fixed) assert_true(moved <= gp.tool_tol_m + 1e-12);
+    }
+}
+
+// Outside its limits the current posture is returned as it is.
+void test_forecast_suggest_out_of_limits(void**)
+{
+    Evaluator ev(fx().model, fx().cfg);
+    const EvalInput in = state(deg6(0, 30, -30, 0, 120, 0), 70);
+    const forecast::Suggestion s = forecast::suggest_free(ev, in, forecast::GuidanceParams{});
+    assert_false(s.improved);
+    assert_true(s.q_rad == in.q_rad && s.i_mean_m == s.i_mean_now_m);
+}
+
 } // namespace
 
 int main()
@@ -216,5 +304,8 @@ int main()
     t.add("test_forecast_rate_by_hand", test_forecast_rate_by_hand);
     for (auto& c : g_rate) t.add(std::string("test_forecast_rate_") + c.name, test_forecast_rate, &c);
     t.add("test_forecast_time_to_crossing", test_forecast_time_to_crossing);
+    for (auto& c : g_grad) t.add(std::string("test_forecast_gradient_") + c.name, test_forecast_gradient, &c);
+    for (auto& c : g_grad) t.add(std::string("test_forecast_suggest_") + c.name, test_forecast_suggest, &c);
+    t.add("test_forecast_suggest_out_of_limits", test_forecast_suggest_out_of_limits);
     return t.run("forecast");
 }

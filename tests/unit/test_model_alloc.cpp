@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <new>
 
+#include "dexmon/forecast/crossing.hpp"
+#include "dexmon/forecast/descent_rate.hpp"
+#include "dexmon/forecast/guidance.hpp"
 #include "test_model_common.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -123,6 +126,32 @@ void test_model_alloc_evaluate_is_heap_free(void** state)
     assert_true(std::isfinite(sum) && sum > 0);
 }
 
+// The forecast's calls once constructed: crossings, a rate, the gradient, both suggestions.
+void test_model_alloc_forecast_is_heap_free(void**)
+{
+    Config cfg = load_config(default_yaml());
+    const ArmModel model = load_arm_model(cfg.urdf_path, cfg);
+    Evaluator ev(model, cfg);
+    forecast::PressureHistory h;
+    EvalInput in;
+    in.q_rad << 0, rad(30), rad(-30), 0, rad(45), 0;
+    in.pressure_pa = 30e6;
+    const double thr[2] = {0.30, 0.15};
+    double sum = 0;
+    g_allocs = 0;
+    g_counting = true;
+    for (int i = 0; i < 600; ++i) h.push(int64_t(100000) * i, 30e6 + 1e3 * i);
+    sum += h.rate(forecast::RateParams{}).rate_pa_s;
+    sum += forecast::find_crossings(ev, in, thr, 2, forecast::CrossingParams{}).crossing[1].pressure_pa;
+    sum += forecast::i_mean_gradient(ev, in, 1e-5).sum();
+    sum += forecast::suggest_free(ev, in, forecast::GuidanceParams{}).i_mean_m;
+    sum += forecast::suggest_tool_fixed(ev, in, forecast::GuidanceParams{}).i_mean_m;
+    g_counting = false;
+    print_message("# forecast: %ld heap allocations (checksum %.6g)\n", (long)g_allocs, sum);
+    assert_int_equal(g_allocs, 0);
+    assert_true(std::isfinite(sum) && sum > 0);
+}
+
 } // namespace
 
 int main()
@@ -132,5 +161,6 @@ int main()
     for (Row& r : g_rows)
         t.add(std::string("test_model_alloc_evaluate_is_heap_free_") + r.oil, test_model_alloc_evaluate_is_heap_free,
               &r);
+    t.add("test_model_alloc_forecast_is_heap_free", test_model_alloc_forecast_is_heap_free);
     return t.run("model_alloc");
 }
