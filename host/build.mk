@@ -70,7 +70,7 @@ $(DEXMON_JOURNAL_LIB): $(call obj,$(DEXMON_JOURNAL_SRCS))
 # The CLI: its table of subcommands is in dexmon_main.cpp; host/app/study*.cpp and
 # host/app/alarm*.cpp join by name. DEXMON_CLI_LIBS: host/daemon/build.mk puts the daemon's
 # library in front (dexmon calibrate replays a log through the daemon's core).
-DEXMON_CLI_SRCS := host/app/dexmon_main.cpp host/app/eval.cpp host/app/eval_args.cpp host/app/python_tool.cpp \
+DEXMON_CLI_SRCS := host/app/dexmon_main.cpp host/app/eval.cpp host/app/eval_args.cpp host/app/eval_forecast.cpp host/app/python_tool.cpp \
                    host/app/config_cmd.cpp \
                    host/app/calibrate.cpp host/app/report.cpp $(sort $(wildcard host/app/study*.cpp host/app/alarm*.cpp))
 DEXMON_CLI      := $(OUT)/bin/dexmon

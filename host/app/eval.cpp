@@ -10,6 +10,7 @@
 #include "dexmon/dexterity/evaluator.hpp"
 #include "dexmon/model/arm_model.hpp"
 #include "eval_args.hpp"
+#include "eval_forecast.hpp"
 
 namespace dexmon {
 namespace {
@@ -70,6 +71,7 @@ struct Run {
     BarusFit barus;
     std::vector<int> out_of_limits; // joint numbers 1..6
     std::vector<std::string> warnings;
+    EvalExtras extras; // --forecast, --suggest
 };
 
 void print_json(const Run& x)
@@ -95,8 +97,9 @@ void print_json(const Run& x)
     for_each_quantity(r, [](const char* name, const auto& v, const QuantityBound&) {
         std::printf(" \"%s\":%s,\n", name, json(v).c_str());
     });
-    std::printf(" \"oil_barus\":{\"nu0_cst\":%s,\"alpha_per_mpa\":%s},\n \"out_of_limits\":%s,\n \"warnings\":%s}\n",
-                num(x.barus.nu0_cst).c_str(), num(x.barus.alpha_per_mpa).c_str(), limits.c_str(), warn.c_str());
+    std::printf(" \"oil_barus\":{\"nu0_cst\":%s,\"alpha_per_mpa\":%s},\n \"out_of_limits\":%s,\n \"warnings\":%s%s}\n",
+                num(x.barus.nu0_cst).c_str(), num(x.barus.alpha_per_mpa).c_str(), limits.c_str(), warn.c_str(),
+                extras_json(x.extras).c_str());
 }
 
 void line(const char* label, const std::string& value) { std::printf("%-26s %s\n", label, value.c_str()); }
@@ -169,6 +172,7 @@ void print_text(const Run& x)
     line("I_mean_m", fixed(r.i_mean_m));
     line("manipulability_m3", fixed(r.manipulability_m3));
     line("condition_number", fixed(r.condition_number));
+    print_extras_text(x.extras);
     for (const std::string& w : x.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
@@ -261,6 +265,7 @@ int run_eval(int argc, char** argv)
     }
     x.barus = barus_fit(ev.params().oil);
     warnings(x, model, ev.params().oil);
+    x.extras = eval_extras(x.args, x.cfg, ev, x.in);
     if (x.args.json)
         print_json(x);
     else

@@ -15,6 +15,7 @@ namespace dexmon {
 const char* const kEvalUsage =
     "usage: dexmon eval [--q DEG,x6] [--qd RAD_S,x6] [--qdd RAD_S2,x6] [--pressure-mpa P]\n"
     "                   [--oil NAME] [--oil-temp C] [--viscosity-factor F] [--speed-mode limit|measured]\n"
+    "                   [--forecast alarm|M,..] [--p-max-mpa P] [--suggest] [--step-bound-deg D]\n"
     "                   [--config YAML] [--json]\n"
     "  --q            joint angles in degrees, each in [-3600, 3600] (default 0,0,0,0,0,0)\n"
     "  --qd, --qdd    joint velocities (rad/s, [-100, 100]) and accelerations (rad/s^2,\n"
@@ -26,6 +27,13 @@ const char* const kEvalUsage =
     "  --viscosity-factor the oil's viscosity against the table's, [0.01, 100] (default 1; dexmond's\n"
     "                 measured viscosity_ratio gives the same numbers offline)\n"
     "  --speed-mode   limit (qd_ref = max(|qd|, qd_lim)) or measured (qd_ref = |qd|)\n"
+    "  --forecast     the pressure and depth above --pressure-mpa where I_mean first falls to each\n"
+    "                 threshold: `alarm` (DEXTERITY_LOW's warning_m and critical_m from the YAML)\n"
+    "                 or 1 to 4 comma-separated thresholds in m, each in [0, 10]\n"
+    "  --p-max-mpa    the forecast's end, MPa in [0, 200] (default: the oil table's last point)\n"
+    "  --suggest      the gradient of I_mean over q and the best nearby posture within the limits\n"
+    "                 and the step bound, free and with the tool point fixed\n"
+    "  --step-bound-deg the suggestions' per-joint step bound, deg in [0.01, 180] (default 15)\n"
     "  --config       deepsea_arm.yaml (its `urdf:` is relative to it); default: $DEXMON_CONFIG\n"
     "                 or the shipped host/config/deepsea_arm.yaml\n"
     "  --json         one JSON object (see host/README.md, \"dexmon eval --json\")\n"
@@ -47,7 +55,8 @@ struct Range {
     const char* unit;
 };
 constexpr Range kQ{-3600, 3600, "deg"}, kQd{-100, 100, "rad/s"}, kQdd{-10000, 10000, "rad/s^2"},
-    kPressure{-0.1, 200, "MPa"}, kOilTemp{-40, 150, "deg C"}, kViscosityFactor{0.01, 100, "(x the table)"};
+    kPressure{-0.1, 200, "MPa"}, kPMax{0, 200, "MPa"}, kThreshold{0, 10, "m"}, kStepBound{0.01, 180, "deg"},
+    kOilTemp{-40, 150, "deg C"}, kViscosityFactor{0.01, 100, "(x the table)"};
 
 std::string fmt(double v)
 {
@@ -84,6 +93,24 @@ std::array<double, 6> parse_list6(const std::string& opt, const std::string& tex
     }
     if (n != 6) fail(opt, "expected 6 comma-separated values, got " + std::to_string(n));
     return out;
+}
+
+// `alarm`, or 1 to 4 comma-separated thresholds (m).
+void parse_forecast(const std::string& opt, const std::string& text, EvalArgs& a)
+{
+    if (text == "alarm") {
+        a.forecast_alarm = true;
+        return;
+    }
+    size_t start = 0;
+    while (true) {
+        const size_t comma = text.find(',', start);
+        if (a.forecast_m.size() >= 4) fail(opt, "more than 4 thresholds in '" + text + "'");
+        a.forecast_m.push_back(parse_number(
+            opt, text.substr(start, comma == std::string::npos ? std::string::npos : comma - start), kThreshold));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
 }
 
 } // namespace
@@ -133,6 +160,14 @@ EvalArgs parse_eval_args(int argc, char** argv)
             const std::string m = value();
             if (m != "limit" && m != "measured") fail(opt, "'" + m + "' is not limit or measured");
             a.speed_mode = m;
+        } else if (opt == "--forecast") {
+            parse_forecast(opt, value(), a);
+        } else if (opt == "--p-max-mpa") {
+            a.p_max_mpa = parse_number(opt, value(), kPMax);
+        } else if (opt == "--suggest") {
+            a.suggest = true;
+        } else if (opt == "--step-bound-deg") {
+            a.step_bound_deg = parse_number(opt, value(), kStepBound);
         } else if (opt == "--config") {
             a.config_path = value();
         } else {

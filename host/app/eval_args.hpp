@@ -5,6 +5,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace dexmon {
 
@@ -18,6 +19,11 @@ struct EvalArgs {
     std::optional<double> oil_temp_c;      // given: temperature correction on
     std::optional<std::string> speed_mode; // limit | measured
     std::string config_path;               // "" -> default config
+    bool forecast_alarm = false;           // --forecast alarm: DEXTERITY_LOW's warning_m, critical_m
+    std::vector<double> forecast_m;        // --forecast T[,T..]: I_mean thresholds (m)
+    std::optional<double> p_max_mpa;       // the forecast's end (default: the oil table's last point)
+    bool suggest = false;                  // --suggest: gradient and the two suggested postures
+    double step_bound_deg = 15;            // the suggestions' per-joint step bound
     bool json = false;
     bool help = false;
 };
