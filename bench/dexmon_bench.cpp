@@ -1,6 +1,7 @@
 // `make bench`: median time of one dexmon evaluation and of each stage, heap allocations per
 // evaluation, and Pinocchio's crba + jacobian + rnea on the same URDF in the same run (the ratio);
-// what the viscous-drag estimator and the re-evaluation from the measured oil add to a set.
+// what the viscous-drag estimator and the re-evaluation from the measured oil add to a set;
+// the forecast's calls (gradient, crossing search, suggestions) in evaluate() calls.
 //
 // Usage: dexmon_bench [--config YAML] [--batches N] [--calls N] [--out FILE.md] [--readme README.md]
 //                     [--instr-run | --instr-from CALLGRIND_OUT]
@@ -28,6 +29,8 @@
 #include "dexmon/daemon/health.hpp"
 #include "dexmon/daemon/validity.hpp"
 #include "dexmon/dexterity/evaluator.hpp"
+#include "dexmon/forecast/crossing.hpp"
+#include "dexmon/forecast/guidance.hpp"
 #include "dexmon/model/arm_model.hpp"
 #include "dxm_frames.h"
 #include "pin_ref.hpp"
@@ -53,6 +56,8 @@ struct Measure {
     double allocs_per_call = 0;
     double instr_per_call = -1; // from callgrind (--instr-from), -1 if not measured
     bool ref = false, key = false;
+    int div = 1; // a call costs about div evaluations: every loop runs 1/div as many (at least 1)
+    int n(int calls) const { return std::max(1, calls / div); }
 };
 
 volatile double g_sink;
@@ -204,6 +209,31 @@ void read_instr(const std::string& base, std::vector<Measure>& ms)
         if (k >= 0 && k < static_cast<long>(ms.size()) && calls > 0 && total >= 0)
             ms[static_cast<size_t>(k)].instr_per_call = total / static_cast<double>(calls);
     }
+}
+
+// The forecast's rows in evaluate() calls (row 0), and the share of one core all four take at
+// one forecast a second.
+void forecast_summary(std::ostringstream& t, const std::vector<Measure>& ms, size_t first, size_t last, bool instr)
+{
+    const double full = median_of(ms[0].ns);
+    double sum_ns = 0;
+    t << "Forecast, in evaluate() calls (by time" << (instr ? "; by instructions in brackets" : "") << "):";
+    for (size_t k = first; k <= last; ++k) {
+        char b[160];
+        static const char* const label[] = {"gradient", "crossing search", "suggest_free", "suggest_tool_fixed"};
+        std::snprintf(b, sizeof b, "%s %s %.1f", k == first ? "" : ";", label[std::min<size_t>(k - first, 3)],
+                      median_of(ms[k].ns) / full);
+        t << b;
+        if (instr) {
+            std::snprintf(b, sizeof b, " (%.1f)", ms[k].instr_per_call / ms[0].instr_per_call);
+            t << b;
+        }
+        sum_ns += median_of(ms[k].ns);
+    }
+    char b[200];
+    std::snprintf(b, sizeof b, ". All four once a second: %.3f %% of one core (goal <= 2 %%: **%s**).\n", sum_ns * 1e-7,
+                  sum_ns * 1e-7 <= 2 ? "yes" : "no");
+    t << b;
 }
 
 // Replace the text between the bench markers of README.md with the table.
@@ -379,6 +409,24 @@ int main(int argc, char** argv)
                 e.ev.evaluate_viscosity(e.in, e.r);
                 return e.r.i_mean_m;
             });
+        Evaluator fev(model, params);
+        const double thr[2] = {cfg.alarms.at("DEXTERITY_LOW").value[0], cfg.alarms.at("DEXTERITY_LOW").value[1]};
+        const forecast::GuidanceParams gp;
+        const size_t first_forecast = ms.size();
+        add("forecast: gradient of I_mean over q (`i_mean_gradient`: central differences, 12 evaluations)",
+            [&](int i) { return forecast::i_mean_gradient(fev, P(i), gp.gradient_step_rad)[1]; });
+        ms.back().div = 12;
+        add("forecast: crossing search, DEXTERITY_LOW warning + critical from the input's pressure to 110 MPa "
+            "(`find_crossings`)",
+            [&](int i) { return forecast::find_crossings(fev, P(i), thr, 2, forecast::CrossingParams{}).evaluations; });
+        ms.back().div = 30;
+        add("forecast: suggestion, free (`suggest_free`: up to 20 ascent steps)",
+            [&](int i) { return forecast::suggest_free(fev, P(i), gp).i_mean_m; });
+        ms.back().div = 300;
+        add("forecast: suggestion, tool fixed (`suggest_tool_fixed`: up to 20 null-space steps)",
+            [&](int i) { return forecast::suggest_tool_fixed(fev, P(i), gp).i_mean_m; });
+        ms.back().div = 300;
+        const size_t last_forecast = ms.size() - 1;
         add("Pinocchio `crba`", [&](int i) {
             pin.crba(P(i).q_rad);
             return pin.checksum();
@@ -405,10 +453,10 @@ int main(int argc, char** argv)
             if (!RUNNING_ON_VALGRIND) throw ConfigError("dexmon_bench: --instr-run wants valgrind --tool=callgrind");
             for (size_t k = 0; k < ms.size(); ++k) {
                 double s = 0;
-                for (int i = 0; i < 200; ++i) s += ms[k].call(i);
+                for (int i = 0; i < ms[k].n(200); ++i) s += ms[k].call(i);
                 CALLGRIND_ZERO_STATS;
-                for (int i = 0; i < opt.calls; ++i) s += ms[k].call(i);
-                const std::string tag = "m" + std::to_string(k) + " " + std::to_string(opt.calls);
+                for (int i = 0; i < ms[k].n(opt.calls); ++i) s += ms[k].call(i);
+                const std::string tag = "m" + std::to_string(k) + " " + std::to_string(ms[k].n(opt.calls));
                 CALLGRIND_DUMP_STATS_AT(tag.c_str());
                 g_sink = s;
             }
@@ -419,20 +467,20 @@ int main(int argc, char** argv)
         // Warm-up, then allocations per call (after warm-up: steady state), then interleaved batches.
         for (Measure& m : ms) {
             double s = 0;
-            for (int i = 0; i < 2000; ++i) s += m.call(i);
+            for (int i = 0; i < m.n(2000); ++i) s += m.call(i);
             const std::uint64_t a0 = dexmon_bench::alloc_count();
-            for (int i = 0; i < 10000; ++i) s += m.call(i);
-            m.allocs_per_call = static_cast<double>(dexmon_bench::alloc_count() - a0) / 10000.0;
+            for (int i = 0; i < m.n(10000); ++i) s += m.call(i);
+            m.allocs_per_call = static_cast<double>(dexmon_bench::alloc_count() - a0) / m.n(10000);
             g_sink = s;
         }
         for (int b = 0; b < opt.batches; ++b)
             for (Measure& m : ms) {
                 double s = 0;
                 const auto t0 = std::chrono::steady_clock::now();
-                for (int i = 0; i < opt.calls; ++i) s += m.call(i + b);
+                for (int i = 0; i < m.n(opt.calls); ++i) s += m.call(i + b);
                 const auto t1 = std::chrono::steady_clock::now();
                 g_sink = s;
-                m.ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / opt.calls);
+                m.ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / m.n(opt.calls));
             }
 
         const Measure& ref = *std::find_if(ms.begin(), ms.end(), [](const Measure& m) { return m.ref; });
@@ -503,6 +551,7 @@ int main(int argc, char** argv)
                 100 * est.instr_per_call / ms[0].instr_per_call);
             t << line;
         }
+        forecast_summary(t, ms, first_forecast, last_forecast, instr);
         const std::string table = t.str();
         std::fputs(table.c_str(), stdout);
         if (!opt.out.empty()) {
