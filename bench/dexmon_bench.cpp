@@ -26,6 +26,7 @@
 
 #include "alloc_count.hpp"
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 #include "dexmon/daemon/health.hpp"
 #include "dexmon/daemon/validity.hpp"
 #include "dexmon/dexterity/evaluator.hpp"
@@ -44,7 +45,7 @@ constexpr int kPool = 64;  // distinct inputs cycled through by every measuremen
 constexpr int kStates = 8; // prepared workspaces for the stage-alone timings
 
 struct Options {
-    std::string config = DEXMON_CONFIG_DEFAULT, out, readme, instr_from;
+    std::string config = dexmon::install::default_config(), out, readme, instr_from;
     int batches = 1001, calls = 200;
     bool instr_run = false;
 };

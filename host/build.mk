@@ -12,9 +12,6 @@ DEXMON_SCHEMA_LIB   := $(OUT)/lib/libdexmon_schema.a
 DEXMON_CONFIG_SRCS  := $(filter-out $(DEXMON_SCHEMA_SRCS),$(sort $(wildcard host/src/config/*.cpp)))
 DEXMON_CONFIG_LIB   := $(OUT)/lib/libdexmon_config.a
 DEXMON_MODEL_LDLIBS := -lurdfdom_model -lconsole_bridge -lyaml-cpp
-# The shipped YAML by absolute path, the default of every program that reads a configuration.
-DEXMON_CONFIG_DEFAULT := $(CURDIR)/host/config/deepsea_arm.yaml
-CPPFLAGS += -DDEXMON_CONFIG_DEFAULT='"$(DEXMON_CONFIG_DEFAULT)"'
 
 # The evaluator runs on every CAN sample set: -O3, and Eigen's index asserts off as in the
 # Pinocchio it is benchmarked against (make bench).

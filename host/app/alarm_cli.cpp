@@ -12,6 +12,7 @@
 
 #include "dexmon/alarm/table.hpp"
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 
 namespace dexmon::cli {
 namespace {
@@ -119,7 +120,7 @@ std::string config_path(const Options& o)
 {
     if (o.values.count("--config")) return o.get("--config");
     if (const char* env = std::getenv("DEXMON_CONFIG")) return env;
-    return DEXMON_CONFIG_DEFAULT;
+    return install::default_config();
 }
 
 } // namespace dexmon::cli

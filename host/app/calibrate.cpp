@@ -22,6 +22,7 @@
 
 #include "dexmon/can/candump_log.hpp"
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 #include "dexmon/daemon/core.hpp"
 #include "dexmon/daemon/evaluator_model.hpp"
 #include "dexmon/model/arm_model.hpp"
@@ -32,14 +33,14 @@ namespace {
 
 const char kUsage[] = "usage: dexmon calibrate LOG [--config YAML] [--out DIR] [--python EXE] [--no-plot]\n"
                       "  LOG        a recorded tank run, candump -l (plain or .gz)\n"
-                      "  --config   the configuration it is fitted against (default " DEXMON_CONFIG_DEFAULT ")\n"
+                      "  --config   the configuration it is fitted against (default: " DEXMON_CONFIG_DEFAULT_HELP ")\n"
                       "  --out      where calibration.yaml, .csv and .png go (default dexmon_calibration)\n"
                       "  --python   python with matplotlib for the PNG (default $DEXMON_PYTHON, the build venv)\n"
                       "  --no-plot  no PNG\n"
                       "Exit 0; 1 when no joint has the samples to fit; 2 on bad arguments or input.\n";
 
 struct Args {
-    std::string log, config = DEXMON_CONFIG_DEFAULT, out = "dexmon_calibration", python;
+    std::string log, config = install::default_config(), out = "dexmon_calibration", python;
     bool plot = true;
 };
 

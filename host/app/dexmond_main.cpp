@@ -16,6 +16,7 @@
 #include "dexmon/can/candump_log.hpp"
 #include "dexmon/can/socketcan_source.hpp"
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 #include "dexmon/daemon/core.hpp"
 #include "dexmon/daemon/evaluator_model.hpp"
 #include "dexmon/model/arm_model.hpp"
@@ -66,7 +67,7 @@ const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X 
                       "  --speed X       replay at X times real time (default 1)\n"
                       "  --fast          replay as fast as possible (same messages and alarms as real time)\n"
                       "  --exit-at-end   stop at the end of the replay (after a final STATUS)\n"
-                      "  --config YAML   configuration (default " DEXMON_CONFIG_DEFAULT ")\n"
+                      "  --config YAML   configuration (default: " DEXMON_CONFIG_DEFAULT_HELP ")\n"
                       "  --lcm-url URL   LCM provider URL (default: $LCM_DEFAULT_URL, else LCM's default)\n"
                       "  --record FILE   also write every published message into this LCM event log (the\n"
                       "                  YAML's record.path; its split_mb/rotate apply; flushed each 0.5 s)\n"
@@ -80,7 +81,7 @@ const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X 
                       "100 lines; dexmond stops at its end, with or without --exit-at-end).\n";
 
 struct Args {
-    std::string iface, replay, config = DEXMON_CONFIG_DEFAULT, lcm_url, record;
+    std::string iface, replay, config = dexmon::install::default_config(), lcm_url, record;
     double speed = 1.0;
     bool fast = false, speed_set = false, exit_at_end = false;
 };

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 #include "dexmon/dexterity/evaluator.hpp"
 #include "dexmon/model/arm_model.hpp"
 #include "eval_args.hpp"
@@ -183,7 +184,7 @@ Config configure(const EvalArgs& a, std::string& path)
     path = a.config_path;
     if (path.empty()) {
         const char* env = std::getenv("DEXMON_CONFIG");
-        path = (env && *env) ? env : DEXMON_CONFIG_DEFAULT;
+        path = (env && *env) ? env : install::default_config();
     }
     Config cfg = load_config(path);
     if (a.oil) {

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 
 namespace dexmon {
 
@@ -34,8 +35,8 @@ const char* const kEvalUsage =
     "  --suggest      the gradient of I_mean over q and the best nearby posture within the limits\n"
     "                 and the step bound, free and with the tool point fixed\n"
     "  --step-bound-deg the suggestions' per-joint step bound, deg in [0.01, 180] (default 15)\n"
-    "  --config       deepsea_arm.yaml (its `urdf:` is relative to it); default: $DEXMON_CONFIG\n"
-    "                 or the shipped host/config/deepsea_arm.yaml\n"
+    "  --config       the YAML (its `urdf:` is relative to it); default: $DEXMON_CONFIG, else\n"
+    "                 " DEXMON_CONFIG_DEFAULT_HELP "\n"
     "  --json         one JSON object (see host/README.md, \"dexmon eval --json\")\n"
     "Each option at most once, none with an empty value.\n"
     "Exit 0; 1 when the model's result is not finite or not physical (printed as invalid, no\n"

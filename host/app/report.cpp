@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 #include "python_tool.hpp"
 
 namespace dexmon {
@@ -19,7 +20,8 @@ const char kUsage[] =
     "                (default: read it up to there, with a warning naming the byte offset)\n"
     "  --paper-table compare the plateaus with the paper's Table 2 also when the record is no\n"
     "                tank run (default: only when its plateaus hold three of Table 2's depths)\n"
-    "  --config      the configuration for the plateau table's dexmon eval (default " DEXMON_CONFIG_DEFAULT ")\n"
+    "  --config      the configuration for the plateau table's dexmon eval (default:\n"
+    "                " DEXMON_CONFIG_DEFAULT_HELP ")\n"
     "  --python      python3 with numpy and matplotlib (default $DEXMON_PYTHON, the build venv,\n"
     "                /usr/bin/python3)\n"
     "Writes DIR/report.html (figures embedded) and prints its path; progress on stderr when it is a\n"
@@ -29,7 +31,7 @@ const char kUsage[] =
     "cannot be read or is not an LCM log, or (--strict) a damaged one.\n";
 
 struct Args {
-    std::string log, out = "dexmon_report", config = DEXMON_CONFIG_DEFAULT, python;
+    std::string log, out = "dexmon_report", config = install::default_config(), python;
     bool strict = false, paper_table = false;
 };
 

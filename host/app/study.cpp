@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "dexmon/config/config.hpp"
+#include "dexmon/config/install_paths.hpp"
 #include "dexmon/model/arm_model.hpp"
 #include "dexmon/oil/oil.hpp"
 #include "python_tool.hpp"
@@ -39,7 +40,7 @@ const char* const kUsage =
     "  --paper-table CSV    the paper's Table 2 (default: table2_dexterity_vs_depth.csv\n"
     "                       beside the config)\n"
     "  --out DIR            output directory (default dexmon_study)\n"
-    "  --config YAML        model configuration (default " DEXMON_CONFIG_DEFAULT ")\n"
+    "  --config YAML        model configuration (default: " DEXMON_CONFIG_DEFAULT_HELP ")\n"
     "  --no-plot            write the data only (plots: tools/plot_study.py DIR)\n"
     "  --python EXE         python with matplotlib (default $DEXMON_PYTHON, the build venv, python3)\n"
     "Writes DIR/study.csv, viscosity_sweep.csv, ellipsoids.json, table2.csv, ranking.csv,\n"
@@ -55,7 +56,7 @@ struct Args {
     std::string sweep = "1:3000:41";
     bool oil_temp_given = false;
     double oil_temp_c = 2;
-    std::string paper_table, out = "dexmon_study", config = DEXMON_CONFIG_DEFAULT, python;
+    std::string paper_table, out = "dexmon_study", config = install::default_config(), python;
     bool plot = true, help = false;
 };
 

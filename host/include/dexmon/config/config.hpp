@@ -15,12 +15,6 @@
 #include "dexmon/config/schema.hpp"
 #include "dexmon/model/model_config.hpp"
 
-// The configuration the programs read when none is given: the shipped YAML, by absolute path
-// (the build passes -DDEXMON_CONFIG_DEFAULT, host/build.mk), else relative to the checkout.
-#ifndef DEXMON_CONFIG_DEFAULT
-#define DEXMON_CONFIG_DEFAULT "host/config/deepsea_arm.yaml"
-#endif
-
 namespace dexmon {
 
 constexpr int kMaxDecimation = 1000000;
