@@ -3,6 +3,13 @@
 #include <cstdio>
 #include <cstring>
 
+#include "dexmon/config/install_paths.hpp"
+
+// debian/changelog's version (pkg/build.mk).
+#ifndef DEXMON_VERSION
+#error "DEXMON_VERSION is not defined (pkg/build.mk passes it)"
+#endif
+
 // X(name, one-line help): each subcommand is a function `int cmd_<name>(int argc, char** argv)`
 // (argv[0] is the subcommand name) defined in host/app/<name>.cpp. Adding one is one line here.
 #define DEXMON_SUBCOMMANDS(X)                                                                                          \
@@ -29,7 +36,7 @@ const Subcommand kSubcommands[] = {DEXMON_SUBCOMMANDS(DEXMON_ENTRY)};
 
 int usage(FILE* to)
 {
-    std::fprintf(to, "usage: dexmon <command> [options]\ncommands:\n");
+    std::fprintf(to, "usage: dexmon <command> [options] | dexmon --version\ncommands:\n");
     for (const Subcommand& s : kSubcommands) std::fprintf(to, "  %-10s %s\n", s.name, s.help);
     return to == stderr ? 2 : 0;
 }
@@ -39,6 +46,11 @@ int main(int argc, char** argv)
 {
     if (argc < 2) return usage(stderr);
     if (!std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help")) return usage(stdout);
+    if (!std::strcmp(argv[1], "--version")) {
+        std::printf("dexmon %s\ndefault configuration: %s\n", DEXMON_VERSION,
+                    dexmon::install::default_config().c_str());
+        return 0;
+    }
     for (const Subcommand& s : kSubcommands)
         if (!std::strcmp(argv[1], s.name)) return s.fn(argc - 1, argv + 1);
     std::fprintf(stderr, "dexmon: unknown command '%s'\n", argv[1]);

@@ -24,6 +24,11 @@
 #include "dexmon/util/clock.hpp"
 #include "dexmond_ops.hpp"
 
+// debian/changelog's version (pkg/build.mk).
+#ifndef DEXMON_VERSION
+#error "DEXMON_VERSION is not defined (pkg/build.mk passes it)"
+#endif
+
 namespace {
 
 volatile sig_atomic_t g_stop = 0, g_reload = 0;
@@ -72,6 +77,7 @@ const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X 
                       "  --record FILE   also write every published message into this LCM event log (the\n"
                       "                  YAML's record.path; its split_mb/rotate apply; flushed each 0.5 s)\n"
                       "  --help          this text\n"
+                      "  --version       the version and the default configuration\n"
                       "\n"
                       "Signals: SIGTERM/SIGINT stop cleanly (a final STATUS is published); SIGHUP reloads the\n"
                       "configuration, keeping the old one if the new one does not validate.\n"
@@ -107,6 +113,10 @@ Args parse_args(int argc, char** argv)
         };
         if (k == "--help" || k == "-h") {
             std::fputs(kUsage, stdout);
+            std::exit(0);
+        } else if (k == "--version") {
+            std::printf("dexmond %s\ndefault configuration: %s\n", DEXMON_VERSION,
+                        dexmon::install::default_config().c_str());
             std::exit(0);
         } else if (k == "--iface") {
             a.iface = value("--iface");
@@ -197,8 +207,8 @@ public:
         } catch (const std::exception& e) {
             throw StartError{e.what(), 2};
         }
-        std::fprintf(stderr, "dexmond: started: source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
-                     src_->name().c_str(), args_.config.c_str(), cfg_.oil.c_str(),
+        std::fprintf(stderr, "dexmond: started: dexmond %s, source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
+                     DEXMON_VERSION, src_->name().c_str(), args_.config.c_str(), cfg_.oil.c_str(),
                      args_.lcm_url.empty() ? "(default)" : args_.lcm_url.c_str(), cfg_.publish.channel_prefix.c_str(),
                      rec_ ? ", recording to " : "", rec_ ? rec_->current_path().c_str() : "");
     }

@@ -6,6 +6,11 @@
 
 #include "dexmon/command/keys_file.hpp"
 
+// debian/changelog's version (pkg/build.mk).
+#ifndef DEXMON_VERSION
+#error "DEXMON_VERSION is not defined (pkg/build.mk passes it)"
+#endif
+
 namespace dexmond {
 namespace {
 
@@ -49,7 +54,7 @@ void Operations::start(const dexmon::Config& cfg, const std::string& config_path
                          cfg.journal.path.c_str(), n, seqs.size());
     }
     if (!seqs_known) core_.verifier().set_not_before(wall_us); // a restart reopens no replay window
-    core_.journal_at_start("start", "dexmond started on " + source);
+    core_.journal_at_start("start", "dexmond " DEXMON_VERSION " started on " + source);
     core_.journal_at_start("config", config_text(cfg, config_path, "config loaded"));
 }
 

@@ -3,8 +3,8 @@
 #pragma once
 #include <string>
 
-// What --help says of the default configuration (install::default_config).
-#define DEXMON_CONFIG_DEFAULT_HELP "the installed etc/dexmon/dexmon.yaml, in a source tree its deepsea_arm.yaml"
+// What --help says of the default configuration (install::default_config, which --version prints).
+#define DEXMON_CONFIG_DEFAULT_HELP "the file --version names"
 
 namespace dexmon::install {
 
