@@ -54,6 +54,7 @@ using dexmon::util::realtime_us;
 
 const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X | --fast] [--exit-at-end])\n"
                       "               [--config YAML] [--lcm-url URL] [--record FILE.lcmlog]\n"
+                      "               [--journal DB] [--keys-file FILE]\n"
                       "\n"
                       "Reads the arm's CAN bus (listen-only) or a candump -l log (plain or .gz), groups the\n"
                       "frames into SYNC sample sets, evaluates the dynamic dexterity (Bai et al. 2022) and\n"
@@ -77,6 +78,10 @@ const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X 
                       "  --record FILE   also write every published message into this LCM event log (the\n"
                       "                  YAML's record.path; its split_mb/rotate apply; flushed each 0.5 s)\n"
                       "  --help          this text\n"
+                      "  --journal DB    the alarm journal, in place of the YAML's journal.path\n"
+                      "  --keys-file FILE\n"
+                      "                  the operators' keys, in place of the YAML's commands.keys_file\n"
+                      "                  (dexmond.service gives both; the shipped YAML has neither)\n"
                       "  --version       the version and the default configuration\n"
                       "\n"
                       "Signals: SIGTERM/SIGINT stop cleanly (a final STATUS is published); SIGHUP reloads the\n"
@@ -87,7 +92,7 @@ const char kUsage[] = "usage: dexmond (--iface IFACE | --replay FILE [--speed X 
                       "100 lines; dexmond stops at its end, with or without --exit-at-end).\n";
 
 struct Args {
-    std::string iface, replay, config = dexmon::install::default_config(), lcm_url, record;
+    std::string iface, replay, config = dexmon::install::default_config(), lcm_url, record, journal, keys_file;
     double speed = 1.0;
     bool fast = false, speed_set = false, exit_at_end = false;
 };
@@ -139,6 +144,10 @@ Args parse_args(int argc, char** argv)
             a.lcm_url = value("--lcm-url");
         } else if (k == "--record") {
             a.record = value("--record");
+        } else if (k == "--journal") {
+            a.journal = value("--journal");
+        } else if (k == "--keys-file") {
+            a.keys_file = value("--keys-file");
         } else {
             usage_error("unknown argument '" + k + "'");
         }
@@ -148,6 +157,15 @@ Args parse_args(int argc, char** argv)
         usage_error("--speed, --fast and --exit-at-end are for --replay");
     if (a.fast && a.speed_set) usage_error("--speed and --fast exclude each other");
     return a;
+}
+
+// The YAML, with --journal and --keys-file in place of its journal.path and commands.keys_file.
+dexmon::Config load(const Args& a)
+{
+    dexmon::Config c = dexmon::load_config(a.config);
+    if (!a.journal.empty()) c.journal.path = a.journal;
+    if (!a.keys_file.empty()) c.commands.keys_file = a.keys_file;
+    return c;
 }
 
 // A start-up step's error: the message and the exit status (2 configuration or arguments,
@@ -187,7 +205,7 @@ public:
     void start()
     {
         try {
-            cfg_ = dexmon::load_config(args_.config);
+            cfg_ = load(args_);
             model_ = dexmon::load_arm_model(cfg_.urdf_path, cfg_);
             src_ = open_source(args_);
         } catch (const std::exception& e) {
@@ -300,7 +318,7 @@ private:
     void reload()
     {
         try {
-            dexmon::Config c = dexmon::load_config(args_.config);
+            dexmon::Config c = load(args_);
             dexmon::ArmModel m = dexmon::load_arm_model(c.urdf_path, c);
             evaluator_->reset(m, c);
             core_->reload(c);
