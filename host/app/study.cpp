@@ -38,7 +38,7 @@ const char* const kUsage =
     "  --sweep-nu F:T:N     viscosity sweep, N log-spaced points in cSt (default 1:3000:41)\n"
     "  --oil-temp C         oil temperature; turns the temperature correction on\n"
     "  --paper-table CSV    the paper's Table 2 (default: table2_dexterity_vs_depth.csv\n"
-    "                       beside the config)\n"
+    "                       beside the config, else dexmon's: share/dexmon of the installation)\n"
     "  --out DIR            output directory (default dexmon_study)\n"
     "  --config YAML        model configuration (default: " DEXMON_CONFIG_DEFAULT_HELP ")\n"
     "  --no-plot            write the data only (plots: tools/plot_study.py DIR)\n"
@@ -145,6 +145,17 @@ std::string dir_of(const std::string& path)
 }
 
 bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
+
+// The paper's Table 2: --paper-table, else the one beside the config (a configuration of one's
+// own may bring its own), else dexmon's (find_share: the installation's, the source tree's).
+std::string paper_table_path(const std::string& given, const Config& cfg)
+{
+    if (!given.empty()) return given;
+    const std::string name = "table2_dexterity_vs_depth.csv", beside = dir_of(cfg.source_path) + "/" + name;
+    if (exists(beside)) return beside;
+    const std::string shared = find_share(name, "../../../host/config/" + name);
+    return shared.empty() ? beside : shared;
+}
 
 void make_dirs(const std::string& dir)
 {
@@ -357,8 +368,7 @@ int cmd_study(int argc, char** argv)
         spec.ref_pressure_mpa = a.ref_pressure_mpa;
         spec.oil_temp_c = a.oil_temp_c;
 
-        const std::string paper_path =
-            a.paper_table.empty() ? dir_of(cfg.source_path) + "/table2_dexterity_vs_depth.csv" : a.paper_table;
+        const std::string paper_path = paper_table_path(a.paper_table, cfg);
         std::vector<PaperRow> paper;
         if (!a.paper_table.empty() || exists(paper_path)) paper = load_paper_table2(paper_path);
 
