@@ -1,5 +1,5 @@
 # dexmond: CAN sources, sample sets, alarms, LCM publisher, the daemon core and
-# its main; `make install`. Uses libdxm_fw.a (firmware/build.mk) and libdexmon_model.a +
+# its main. Uses libdxm_fw.a (firmware/build.mk) and libdexmon_model.a +
 # DEXMON_MODEL_LDLIBS (host/build.mk), whose rules live in those fragments.
 DAEMON_SRCS  := $(sort $(wildcard host/src/can/*.cpp host/src/state/*.cpp host/src/estimate/*.cpp \
                                   host/src/publish/*.cpp host/src/daemon/*.cpp host/src/adapter/*_adapter.cpp)) \
@@ -63,44 +63,6 @@ $(OUT)/tests/test_daemon_excerpt: | $(ITEST_EXCERPTS)/tank_hydraulic_22.log
 TEST_LIBS_test_recorder        := $(DAEMON_LIB)
 TEST_LDLIBS_test_recorder      := -llcm
 
-# make install [PREFIX=/usr/local] [DESTDIR=]: dexmond, dexmon, the config (journal.path the
-# unit's StateDirectory, keys_file the key directory), the systemd unit, the plotter of
-# `dexmon alarms report`, `dexmon report`'s script, types and table, and the key directory:
-# $(PREFIX)/etc/dexmon/keys, mode 0700, with an empty operators.keys (0600, add operators with
-# dexmon keygen), both owned by the system user dexmond (created if missing; with DESTDIR, a
-# staging install, owner and user are left to the package).
-DEXMON_CLI    ?= $(OUT)/bin/dexmon
-# dexmon report's script and its modules; it finds them, lcm-gen's Python types (python/) and
-# the paper's table in $(PREFIX)/share/dexmon (host/app/python_tool.hpp, find_share).
-REPORT_PY     := tools/dive_report.py tools/dive_scan.py tools/envelope.py tools/lcm_columns.py tools/lcm_log.py \
-                 tools/plateaus.py tools/report_figures.py
-SYSTEMD_UNITDIR ?= $(PREFIX)/lib/systemd/system
-DEXMOND_USER  := dexmond
-KEY_DIR       := $(PREFIX)/etc/dexmon/keys
-.PHONY: install
-install: $(DEXMOND) $(DEXMON_CLI)
-	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/etc/dexmon $(DESTDIR)$(SYSTEMD_UNITDIR) \
-	  $(DESTDIR)$(PREFIX)/share/dexmon
-	install -m 0755 $(DEXMOND) $(DEXMON_CLI) $(DESTDIR)$(PREFIX)/bin/
-	install -m 0644 host/config/deepsea_arm.urdf $(DESTDIR)$(PREFIX)/etc/dexmon/
-	install -m 0644 tools/plot_alarms.py $(REPORT_PY) host/config/table2_dexterity_vs_depth.csv \
-	  $(DESTDIR)$(PREFIX)/share/dexmon/
-	install -d $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon
-	install -m 0644 $(LCM_GEN)/python/dexmon/*.py $(LCM_GEN)/python/dexmon/*.lcm \
-	  $(DESTDIR)$(PREFIX)/share/dexmon/python/dexmon/
-	sed -e 's|^  path: ""|  path: /var/lib/$(DEXMOND_USER)/journal.sqlite|' \
-	    -e 's|^  keys_file: ""|  keys_file: $(KEY_DIR)/operators.keys|' host/config/deepsea_arm.yaml \
-	    > $(DESTDIR)$(PREFIX)/etc/dexmon/deepsea_arm.yaml
-	chmod 0644 $(DESTDIR)$(PREFIX)/etc/dexmon/deepsea_arm.yaml
-	install -d -m 0700 $(DESTDIR)$(KEY_DIR)
-	[ -e $(DESTDIR)$(KEY_DIR)/operators.keys ] || install -m 0600 /dev/null $(DESTDIR)$(KEY_DIR)/operators.keys
-	if [ -z "$(DESTDIR)" ]; then \
-	  getent passwd $(DEXMOND_USER) > /dev/null || useradd --system --user-group --no-create-home \
-	    --home-dir /nonexistent --shell /usr/sbin/nologin $(DEXMOND_USER); \
-	  chown -R $(DEXMOND_USER):$(DEXMOND_USER) $(KEY_DIR); \
-	fi
-	sed -e 's|@PREFIX@|$(PREFIX)|g' host/systemd/dexmond.service > $(DESTDIR)$(SYSTEMD_UNITDIR)/dexmond.service
-	chmod 0644 $(DESTDIR)$(SYSTEMD_UNITDIR)/dexmond.service
 TEST_LIBS_test_estimate        := $(DAEMON_LIB)
 # The CANopen adapter on the example arm's DCFs (examples/canopen).
 TEST_LIBS_test_canopen_adapter := $(DAEMON_LIB) $(DAEMON_FW)

@@ -195,7 +195,7 @@ suppression:                    # ISA-18.2 suppressed by design: the plant state
   launch_recovery_hold_s: 5     # inside (outside) the band this long before it starts (ends)
 
 # journal.path and commands.keys_file: "" = none; a relative name is relative to this file.
-# make install sets them to the unit's StateDirectory and the installed key directory.
+# dexmond.service gives its own on its command line (dexmond --journal, --keys-file).
 journal:                        # SQLite (WAL): every alarm change, command, load, start and stop
   path: ""
   retention_days: 90            # older transitions, commands and events are deleted
