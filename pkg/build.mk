@@ -10,10 +10,10 @@ $(call obj,$(wildcard host/app/*.cpp)): debian/changelog
 # make install [PREFIX=/usr/local] [DESTDIR=]: the files of pkg/install.list, the package's
 # (pkg/install.sh; debian/rules runs it with DESTDIR=debian/dexmon PREFIX=/usr). Without
 # DESTDIR, as root, it also makes the service's user, /var/lib/dexmond and the keys file.
-# INSTALL_BUILT: what the list takes from the build.
+# INSTALL_BUILT: what the list takes from the build (dexmon.yaml(5): host/build.mk, the schema's).
 INSTALL_LIST  := pkg/install.list
-INSTALL_BUILT := $(DEXMOND) $(DEXMON_CLI) $(LCM_STAMP) $(LCM_JAR)
-INSTALL_ENV    = PREFIX='$(PREFIX)' DESTDIR='$(DESTDIR)' OUT='$(OUT)' BUILD='$(BUILD)'
+INSTALL_BUILT := $(DEXMOND) $(DEXMON_CLI) $(LCM_STAMP) $(LCM_JAR) $(DEXMON_MAN_YAML)
+INSTALL_ENV    = PREFIX='$(PREFIX)' DESTDIR='$(DESTDIR)' OUT='$(OUT)' BUILD='$(BUILD)' VERSION='$(DEXMON_VERSION)'
 TEST_DEPS     += $(INSTALL_BUILT)
 
 .PHONY: install

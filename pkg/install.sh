@@ -3,7 +3,7 @@
 # lists them: the one list `make install` and the Debian package are made from.
 #   usage: pkg/install.sh install|list LIST    (from the checkout's root)
 #   env:   PREFIX (default /usr/local), DESTDIR (default none), OUT (default build/default),
-#          BUILD (default build)
+#          BUILD (default build), VERSION (default debian/changelog's)
 # list prints each installed file's path (without DESTDIR), one a line, in the list's order.
 # install copies each with its mode (directories 0755); without DESTDIR, as root, it then
 # creates the service's user and directories as the package's postinst does (systemd-sysusers,
@@ -15,6 +15,7 @@ PREFIX=${PREFIX:-/usr/local}
 DESTDIR=${DESTDIR:-}
 OUT=${OUT:-build/default}
 BUILD=${BUILD:-build}
+VERSION=${VERSION:-$(sed -n '1{s/.*(//;s/).*//;p;}' debian/changelog)}
 PREFIX=${PREFIX%/}
 
 if [ "$PREFIX" = /usr ]; then
@@ -47,7 +48,9 @@ filter() { # FILTER SOURCE: the file's bytes as installed, on stdout
     *) echo "pkg/install.sh: $list: unknown filter '$1'" >&2; exit 2 ;;
   esac
 }
-subst() { sed -e "s|@BINDIR@|$bindir|g" -e "s|@DATADIR@|$datadir|g" -e "s|@SYSCONFDIR@|$sysconfdir|g"; }
+subst() {
+  sed -e "s|@BINDIR@|$bindir|g" -e "s|@DATADIR@|$datadir|g" -e "s|@SYSCONFDIR@|$sysconfdir|g" -e "s|@VERSION@|$VERSION|g"
+}
 
 put() { # MODE DEST SOURCE FILTER
   local dir=$DESTDIR${2%/*}

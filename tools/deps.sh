@@ -29,6 +29,7 @@ APT_PKGS=(
   chromium                                             # dexmon report: the report test renders the HTML headless
   python3-numpy python3-matplotlib                     # dexmon report and the plotters run with Debian's python3
   time                                                 # /usr/bin/time: the report test's peak RSS
+  man-db                                               # test_installed: man renders the installed man pages
 )
 
 missing=()

@@ -191,3 +191,34 @@ def test_installed_replay_report_alarms(inst):
     assert is_png(os.path.join(work, "a", "alarm_rate.png"))
     rep = json.load(open(os.path.join(work, "a", "report.json")))
     assert rep["activations"] > 0
+
+
+@pytest.mark.parametrize("page,section", [("dexmond", "8"), ("dexmon", "1"), ("dexmon.yaml", "5")])
+def test_installed_man(inst, page, section):
+    dest, _ = inst
+    man = ["env", f"MANPATH={dest}/usr/share/man", "MANWIDTH=100", "man"]
+    p = ok(outside(inst, *man, "--warnings", "-P", "cat", page))
+    assert p.stderr == ""  # groff warns of nothing
+    title = page.upper() + f"({section})"
+    assert p.stdout.split()[0] == title and p.stdout.rstrip().endswith(title)
+    assert "NAME" in p.stdout and "@" not in p.stdout.replace("@example", "")
+    if page != "dexmon.yaml":
+        assert f"dexmon {changelog_version()}" in p.stdout.splitlines()[-1]
+        assert "/etc/dexmon/dexmon.yaml" in p.stdout
+
+
+def test_installed_completion(inst):
+    dest, _ = inst
+    comp = f"{dest}/usr/share/bash-completion/completions"
+    assert open(f"{comp}/dexmon").read() == open(f"{comp}/dexmond").read()
+    script = f"""source {comp}/dexmon
+t() {{ COMP_WORDS=("$@"); COMP_CWORD=$((${{#COMP_WORDS[@]}} - 1)); _dexmon; echo "${{COMPREPLY[*]}}"; }}
+t dexmon ""; t dexmon ca; t dexmon eval --pressure; t dexmon alarms h; t dexmond --rep
+t dexmond --replay {dest}/usr/share/dexmon/recordings/tank
+"""
+    p = ok(outside(inst, "env", f"PATH={dest}/usr/bin:/usr/bin:/bin", "bash", "-c", script))
+    subcommands = [line.split()[0] for line in ok(outside(inst, f"{dest}/usr/bin/dexmon", "--help")).stdout
+                   .splitlines() if line.startswith("  ")]
+    assert len(subcommands) >= 7
+    assert p.stdout.splitlines() == [" ".join(subcommands), "calibrate", "--pressure-mpa", "history", "--replay",
+                                     f"{dest}/usr/share/dexmon/recordings/tank_hydraulic_22.log.gz"]
