@@ -1,5 +1,5 @@
 # dexmon: one Makefile for firmware (C11), host (C++17), LCM types, tests and demo.
-# make | make test | make demo | make bench | make spy | make install | make firmware-arm | make fuzz
+# make | make test | make demo | make bench | make spy | make install | make deb | make firmware-arm | make fuzz
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
 .DELETE_ON_ERROR:

@@ -30,6 +30,7 @@ APT_PKGS=(
   python3-numpy python3-matplotlib                     # dexmon report and the plotters run with Debian's python3
   time                                                 # /usr/bin/time: the report test's peak RSS
   man-db                                               # test_installed: man renders the installed man pages
+  debhelper lintian                                    # make deb (dpkg-buildpackage, dh) and its check
 )
 
 missing=()
