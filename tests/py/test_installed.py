@@ -140,6 +140,26 @@ def test_installed_eval(inst):
     assert got == tree
 
 
+def test_installed_config(inst):
+    dest, _ = inst
+    dexmon = os.path.join(dest, "usr/bin/dexmon")
+    p = ok(outside(inst, dexmon, "config", "--check", f"{dest}/etc/dexmon/dexmon.yaml"))
+    assert p.stdout == f"{dest}/etc/dexmon/dexmon.yaml: ok (URDF {dest}/etc/dexmon/deepsea_arm.urdf)\n"
+    got = json.loads(ok(outside(inst, dexmon, "config", "--describe", "--json")).stdout)
+    tree = json.loads(ok(subprocess.run([TREE_DEXMON, "config", "--describe", "--json"], capture_output=True,
+                                        text=True, timeout=60)).stdout)
+    assert len(got) > 50 and got == tree
+
+
+def test_installed_keygen(inst):
+    dest, work = inst
+    p = ok(outside(inst, os.path.join(dest, "usr/bin/dexmon"), "keygen", "op1", "--out", "op1.key"))
+    key = os.path.join(work, "op1.key")
+    assert stat.S_IMODE(os.stat(key).st_mode) == 0o600, p.stdout
+    name, hexkey = open(key).read().split()
+    assert name == "op1" and re.fullmatch(r"[0-9a-f]{64}", hexkey)
+
+
 def test_installed_study(inst):
     dest, work = inst
     p = ok(outside(inst, os.path.join(dest, "usr/bin/dexmon"), "study", "--out", "s"))
