@@ -9,21 +9,12 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "dexmon/config/install_paths.hpp"
+
 namespace dexmon {
 namespace {
 
 bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
-
-std::string exe_dir()
-{
-    char buf[4096];
-    const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-    if (n <= 0) return ".";
-    buf[n] = 0;
-    const std::string p(buf);
-    const size_t slash = p.find_last_of('/');
-    return slash == std::string::npos ? "." : p.substr(0, slash);
-}
 
 } // namespace
 
@@ -33,7 +24,7 @@ std::string find_share(const std::string& name, const std::string& tree)
         const std::string p = std::string(env) + "/" + name;
         return exists(p) ? p : "";
     }
-    const std::string bin = exe_dir();
+    const std::string bin = install::bin_dir();
     for (const std::string& c : {bin + "/../share/dexmon/" + name, bin + "/" + tree})
         if (exists(c)) return c;
     return "";
@@ -42,7 +33,7 @@ std::string find_share(const std::string& name, const std::string& tree)
 int run_python_tool(const char* who, const std::string& script_name, const std::string& python,
                     const std::vector<std::string>& args)
 {
-    const std::string bin = exe_dir();
+    const std::string bin = install::bin_dir();
     const std::string script = find_share(script_name, "../../../tools/" + script_name);
     std::string py = python;
     if (py.empty() && std::getenv("DEXMON_PYTHON")) py = std::getenv("DEXMON_PYTHON");
