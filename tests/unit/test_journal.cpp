@@ -2,6 +2,7 @@
  * same fields), a journal that cannot be written (no directory, not a database, a full disk:
  * RLIMIT_FSIZE) failing with a reason and recovering by its retry, retention, and the EEMUA 191
  * figures of report.hpp on made-up transitions against values counted by hand. */
+#include <glob.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -219,6 +220,153 @@ void test_journal_retention(void**)
     assert_int_equal(std::system(("rm -rf " + d).c_str()), 0);
 }
 
+// The journals kept aside for path: their file names (PATH.kept-T, PATH.damaged-T, ...).
+std::vector<std::string> aside(const std::string& path, const char* kind)
+{
+    glob_t g{};
+    std::vector<std::string> out;
+    if (glob((path + "." + kind + "-*").c_str(), 0, nullptr, &g) == 0)
+        for (size_t i = 0; i < g.gl_pathc; ++i)
+            if (!std::strstr(g.gl_pathv[i], "-wal") && !std::strstr(g.gl_pathv[i], "-shm"))
+                out.push_back(g.gl_pathv[i]);
+    globfree(&g);
+    return out;
+}
+
+enum class Harm { DELETE, RENAME_AND_LINK, REPLACE, TRUNCATE, OVERWRITE };
+
+// What is done to the journal's file while it is open, by another process's hand.
+void harm(const std::string& path, Harm h)
+{
+    const std::string other = path + ".other";
+    switch (h) {
+    case Harm::DELETE: assert_int_equal(unlink(path.c_str()), 0); break;
+    case Harm::RENAME_AND_LINK:
+        assert_int_equal(rename(path.c_str(), other.c_str()), 0);
+        assert_int_equal(symlink(other.c_str(), path.c_str()), 0);
+        break;
+    case Harm::REPLACE:
+        assert_int_equal(std::system(("cp " + path + " " + other + " && mv " + other + " " + path).c_str()), 0);
+        break;
+    case Harm::TRUNCATE: assert_int_equal(truncate(path.c_str(), 0), 0); break;
+    case Harm::OVERWRITE: {
+        FILE* f = std::fopen(path.c_str(), "r+");
+        assert_non_null(f);
+        std::fputs("not a journal any more", f);
+        std::fclose(f);
+        break;
+    }
+    }
+}
+
+// Each harm to the open file is noticed by the next check (maintain, 100 ms of the core's
+// clock later): FAILED naming it, the old journal kept aside with its records, a fresh one at
+// the path that takes the next record; OK again once the fault's hold is over.
+void test_journal_damage_noticed(void**)
+{
+    const struct {
+        Harm h;
+        const char* why;
+        const char* kind; // where the old records are kept
+    } cases[] = {
+        {Harm::DELETE, "was deleted", "kept"},
+        {Harm::RENAME_AND_LINK, "was replaced by a symbolic link", "kept"},
+        {Harm::REPLACE, "was replaced by another file", "kept"},
+        {Harm::TRUNCATE, "was truncated", "damaged"},
+        {Harm::OVERWRITE, "was overwritten", "damaged"},
+    };
+    for (const auto& c : cases) {
+        const std::string d = tmp_dir(), path = d + "/j.sqlite";
+        SqliteJournal j({path, 90, false});
+        j.maintain(T);
+        for (int i = 0; i < 20; ++i) assert_true(j.event(T + i, "before", "a record of before"));
+        assert_int_equal(int(j.health()), int(Health::OK));
+        harm(path, c.h);
+        j.maintain(T + SqliteJournal::kCheckUs);
+        assert_int_equal(int(j.health()), int(Health::FAILED));
+        if (!std::strstr(j.error(), c.why)) fail_msg("%s: error '%s'", c.why, j.error());
+        const std::vector<std::string> kept = aside(path, c.kind);
+        assert_int_equal(kept.size(), 1);
+        assert_non_null(std::strstr(j.error(), kept[0].c_str()));
+        if (std::strcmp(c.kind, "kept") == 0) { // copied out of the open connection: every record
+            Reader old(kept[0]);
+            assert_int_equal(old.events(Filter{}).size(), 20);
+        }
+        assert_true(j.event(T + 2 * S, "after", "into the fresh journal"));
+        struct stat st {};
+        assert_int_equal(lstat(path.c_str(), &st), 0);
+        assert_true(S_ISREG(st.st_mode) && (st.st_mode & 0777) == 0600);
+        Reader fresh(path);
+        const std::vector<EventRow> ev = fresh.events(Filter{});
+        assert_int_equal(ev.size(), 2);
+        assert_true(ev[0].kind == "journal" && ev[0].text.find(c.why) != std::string::npos);
+        assert_true(ev[1].text == "into the fresh journal");
+        j.maintain(T + SqliteJournal::kCheckUs + SqliteJournal::kFaultHoldUs);
+        assert_int_equal(int(j.health()), int(Health::OK));
+        assert_int_equal(std::system(("rm -rf " + d).c_str()), 0);
+    }
+}
+
+// At start: a symbolic link at the path is refused (FAILED, nothing created through it); a
+// damaged SQLite file is kept aside and a fresh journal opened; a new file is made 0600.
+void test_journal_start_checks(void**)
+{
+    const std::string d = tmp_dir(), path = d + "/j.sqlite", target = d + "/target";
+    assert_int_equal(symlink(target.c_str(), path.c_str()), 0);
+    {
+        SqliteJournal j({path, 90, false});
+        assert_int_equal(int(j.health()), int(Health::FAILED));
+        assert_non_null(std::strstr(j.error(), "is a symbolic link"));
+        struct stat st {};
+        assert_int_equal(stat(target.c_str(), &st), -1);
+    }
+    unlink(path.c_str());
+    {
+        SqliteJournal j({path, 90, false});
+        for (int i = 0; i < 200; ++i)
+            assert_true(j.event(T + i, "x", "a record long enough to fill some pages ......"));
+    }
+    assert_int_equal(truncate(path.c_str(), 4096 + 100), 0); // a page and a bit: SQLite, damaged
+    SqliteJournal j({path, 90, false});
+    assert_int_equal(int(j.health()), int(Health::FAILED));
+    assert_int_equal(aside(path, "damaged").size(), 1);
+    assert_non_null(std::strstr(j.error(), "writing a fresh journal"));
+    assert_true(j.event(T, "start", "fresh"));
+    struct stat st {};
+    assert_int_equal(stat(path.c_str(), &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0600);
+    assert_int_equal(std::system(("rm -rf " + d).c_str()), 0);
+}
+
+// Every record not written while the disk is full is counted, and the event of the journal
+// writable again says how many: the failing write and the 31 after it, 32.
+void test_journal_lost_counted_exactly(void**)
+{
+    const std::string d = tmp_dir(), path = d + "/j.sqlite";
+    SqliteJournal j({path, 90, false});
+    assert_true(j.event(T, "start", "x"));
+    signal(SIGXFSZ, SIG_IGN);
+    rlimit old{};
+    getrlimit(RLIMIT_FSIZE, &old);
+    rlimit small = old;
+    small.rlim_cur = 8192;
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &small), 0);
+    const std::string big(2000, 'x');
+    int written = 0;
+    while (j.event(T + written, "fill", big.c_str())) assert_true(++written < 200);
+    for (int i = 0; i < 31; ++i) assert_false(j.event(T + S + i, "lost", "while full"));
+    setrlimit(RLIMIT_FSIZE, &old);
+    assert_int_equal(j.lost(), 32);
+    j.maintain(T + 10 * S);
+    assert_int_equal(int(j.health()), int(Health::OK));
+    assert_int_equal(j.lost(), 0);
+    Reader r(path);
+    const std::vector<EventRow> ev = r.events(Filter{});
+    assert_int_equal(ev.size(), size_t(2 + written));
+    assert_string_equal(ev.back().text.c_str(), "writable again: 32 records were not written meanwhile");
+    assert_int_equal(std::system(("rm -rf " + d).c_str()), 0);
+}
+
 TransitionRow row(int64_t t, int32_t code, int32_t inst, int8_t state, bool active, int8_t sev = 2)
 {
     TransitionRow r;
@@ -278,7 +426,8 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_journal_write_read_restore), cmocka_unit_test(test_journal_fails_and_recovers),
         cmocka_unit_test(test_journal_full_disk),          cmocka_unit_test(test_journal_retention),
-        cmocka_unit_test(test_journal_report_figures),
+        cmocka_unit_test(test_journal_report_figures),     cmocka_unit_test(test_journal_damage_noticed),
+        cmocka_unit_test(test_journal_start_checks),       cmocka_unit_test(test_journal_lost_counted_exactly),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
