@@ -15,6 +15,7 @@
 
 #include "alarm_cli.hpp"
 #include "dexmon/util/clock.hpp"
+#include "dexmon/util/escape.hpp"
 #include "dexmon/alarm/alarm.hpp"
 #include "dexmon/command/command.hpp"
 #include "dexmon/config/config.hpp"
@@ -64,14 +65,17 @@ journal::Filter filter(const cli::Options& o)
 
 const char* state_name(int8_t s) { return alarm::state_name(alarm::State(s)); }
 
+// Every string of a journal is untrusted (an ALARM_ACK's operator name, a comment, a crafted file).
+std::string esc(const std::string& s) { return util::escaped(s); }
+
 int list(const journal::Reader& r, const cli::Options& o)
 {
     int n = 0;
     std::printf("%-26s %-15s %-6s %-23s %s\n", "alarm", "state", "active", "since (UTC)", "text");
     for (const journal::TransitionRow& s : r.states()) {
         if (s.state == DEXMON_ALARM_T_STATE_NORMAL && !o.has("--all")) continue;
-        std::printf("%-26s %-15s %-6s %-23s %s\n", cli::alarm_label(s.name, s.instance).c_str(), state_name(s.state),
-                    s.active ? "yes" : "no", cli::utc(s.utime_us).c_str(), s.text.c_str());
+        std::printf("%-26s %-15s %-6s %-23s %s\n", esc(cli::alarm_label(s.name, s.instance)).c_str(),
+                    state_name(s.state), s.active ? "yes" : "no", cli::utc(s.utime_us).c_str(), esc(s.text).c_str());
         ++n;
     }
     std::printf("%d alarm(s)\n", n);
@@ -88,19 +92,19 @@ int history(const journal::Reader& r, const cli::Options& o)
     const journal::Filter f = filter(o);
     std::vector<Line> lines;
     for (const journal::TransitionRow& t : r.transitions(f))
-        lines.push_back({t.utime_us, "alarm   " + std::string(state_name(t.state)) + " " + t.text +
-                                         (t.operator_id.empty() ? "" : " [" + t.operator_id + "]")});
+        lines.push_back({t.utime_us, "alarm   " + std::string(state_name(t.state)) + " " + esc(t.text) +
+                                         (t.operator_id.empty() ? "" : " [" + esc(t.operator_id) + "]")});
     for (const journal::CommandRow& c : r.commands(f)) {
-        char b[512];
+        char b[2048];
         std::snprintf(b, sizeof b, "command %s %s code %d instance %d by '%s' (seq %" PRId64 "): %s, %d changed%s%s",
                       c.action ? command::action_name(c.action) : "ALARM_ACK", c.action ? "" : "(legacy)", int(c.code),
-                      int(c.instance), c.operator_id.c_str(), c.seq, c.verdict.c_str(), c.changed,
-                      c.comment.empty() ? "" : ": ", c.comment.c_str());
+                      int(c.instance), esc(c.operator_id).c_str(), c.seq, esc(c.verdict).c_str(), c.changed,
+                      c.comment.empty() ? "" : ": ", esc(c.comment).c_str());
         lines.push_back({c.apply_us ? c.apply_us : c.recv_us, b}); // a replay applies it at the log's time
     }
     if (o.has("--events"))
         for (const journal::EventRow& e : r.events(f))
-            lines.push_back({e.utime_us, "event   " + e.kind + ": " + e.text});
+            lines.push_back({e.utime_us, "event   " + esc(e.kind) + ": " + esc(e.text)});
     std::stable_sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) { return a.t < b.t; });
     for (const Line& l : lines) std::printf("%s  %s\n", cli::utc(l.t).c_str(), l.text.c_str());
     std::printf("%zu record(s)\n", lines.size());
@@ -127,11 +131,11 @@ void print_counts(const char* title, const std::vector<journal::Figures::Count>&
     std::printf("%s: %zu\n", title, v.size());
     for (const auto& c : v) {
         if (duration)
-            std::printf("  %-26s active %.1f h\n", cli::alarm_label(c.id.name, c.id.instance).c_str(),
+            std::printf("  %-26s active %.1f h\n", esc(cli::alarm_label(c.id.name, c.id.instance)).c_str(),
                         double(c.n) / 3.6e9);
         else
-            std::printf("  %-26s %5" PRId64 "  %5.1f %%\n", cli::alarm_label(c.id.name, c.id.instance).c_str(), c.n,
-                        100 * c.share);
+            std::printf("  %-26s %5" PRId64 "  %5.1f %%\n", esc(cli::alarm_label(c.id.name, c.id.instance)).c_str(),
+                        c.n, 100 * c.share);
     }
 }
 
