@@ -1,6 +1,8 @@
 // dexmond: live dynamic dexterity of the deep-sea arm from its CAN bus (or a candump log),
 // published on LCM with ISA-18.2 alarms. The I/O edge around daemon::Core.
 #include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #include <cerrno>
@@ -349,8 +351,18 @@ private:
 
 } // namespace
 
+// No core dump, no ptrace or /proc/PID/mem of dexmond by its own user: its memory holds the
+// operators' keys (the unit also says LimitCORE=0; this holds outside systemd too).
+static void no_core_dumps()
+{
+    const rlimit none{0, 0};
+    setrlimit(RLIMIT_CORE, &none);
+    prctl(PR_SET_DUMPABLE, 0, 0, 0, 0);
+}
+
 int main(int argc, char** argv)
 {
+    no_core_dumps();
     Daemon d(parse_args(argc, argv));
     install_signals(); // a stop or reload asked for during the start waits for the loop
     try {
