@@ -69,11 +69,11 @@ public:
     int64_t now_us() const override
     {
         if (stats_.at_end) // after the end the bus is silent: log time runs on with the wall clock
-            return last_us_ + int64_t(double(mono_us() - end_mono_us_) * (opt_.fast ? 1.0 : opt_.speed));
+            return last_us_ + us_of(double(mono_us() - end_mono_us_) * (opt_.fast ? 1.0 : opt_.speed));
         // before the first frame, fast, or while the reader has no next frame yet (stdin idle):
         // the time of the last frame, never ahead of one not yet read
         if (opt_.fast || start_mono_us_ < 0 || !have_next_) return last_us_;
-        int64_t t = start_log_us_ + int64_t(double(mono_us() - start_mono_us_) * opt_.speed);
+        int64_t t = start_log_us_ + us_of(double(mono_us() - start_mono_us_) * opt_.speed);
         if (have_next_ && t > next_.rx_us) t = next_.rx_us; // never ahead of an undelivered frame
         return t > last_us_ ? t : last_us_;
     }
@@ -83,7 +83,14 @@ public:
 private:
     int64_t due_mono_us(int64_t log_us) const
     {
-        return start_mono_us_ + int64_t(double(log_us - start_log_us_) / opt_.speed);
+        return start_mono_us_ + us_of(double(log_us - start_log_us_) / opt_.speed);
+    }
+    // A pacing product or quotient in us, clamped to +-2^62 (added to a clock it cannot
+    // overflow): --speed 1e-300 waits "for ever" between frames, as asked, never wraps round.
+    static int64_t us_of(double v)
+    {
+        constexpr double kMax = 4611686018427387904.0; // 2^62
+        return v >= kMax ? int64_t(kMax) : v <= -kMax ? -int64_t(kMax) : int64_t(v);
     }
     void mark_end()
     {
