@@ -102,7 +102,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         const int n = encode(c, back, sizeof back);
         FUZZ_CHECK(n == int(size) && std::memcmp(back, data, size) == 0, "encode(decode(x)) != x");
     }
-    // the verifier: the operator "fuzz" has key 0x5a..; the seq must rise, the time is the input's
+    // the verifier: the operator "fuzz" has key 0x5a.., the arm is "fuzz-arm"; the seq must rise,
+    // the time is the input's
     static Verifier v;
     static bool init = false;
     if (!init) {
@@ -112,6 +113,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         ks.n = 1;
         v.set_keys(ks);
         v.set_window(int64_t(1) << 62);
+        v.set_arm("fuzz-arm");
         init = true;
     }
     const int64_t before = v.last_seq("fuzz");

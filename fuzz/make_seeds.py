@@ -170,7 +170,7 @@ def urdf():
 
 def command():
     """alarm_command_t encodings (lcm-gen's Python types, build/lcm/python): signed with the
-    harness's key (operator "fuzz", key 0x5a x 32, channel FUZZ_ALARM_COMMAND) for every action,
+    harness's key (operator "fuzz", key 0x5a x 32, arm "fuzz-arm", channel FUZZ_ALARM_COMMAND) for every action,
     one of another operator, one cut short."""
     import hashlib
     import hmac
@@ -180,6 +180,7 @@ def command():
     for action in range(1, 6):
         m = alarm_command_t()
         m.utime, m.seq, m.operator_id, m.action = 1765000000000000 + action, action, "fuzz", action
+        m.arm_id = "fuzz-arm"
         m.code, m.instance = (1, 1) if action != 1 else (-1, -1)
         m.duration_us = 3600000000 if action == 2 else 0
         m.comment, m.mac = "seed %d" % action, [0] * 32

@@ -17,7 +17,10 @@
 #include "dexmon/command/keys_file.hpp"
 #include "dexmon/config/config.hpp"
 #include "dexmon/util/clock.hpp"
+#include "dexmon/util/escape.hpp"
+#include "dexmon/alarm/alarm.hpp"
 #include "dexmon_alarm_command_t.h"
+#include "dexmon_alarm_result_t.h"
 #include "dexmon_alarm_t.h"
 
 using namespace dexmon;
@@ -36,17 +39,26 @@ const char kAlarmUsage[] =
     "  --config YAML    for publish.channel_prefix (default $DEXMON_CONFIG, the shipped YAML)\n"
     "  --prefix P       the channel prefix (instead of --config)\n"
     "  --lcm-url URL    LCM provider (default $LCM_DEFAULT_URL, LCM's default)\n"
-    "  --wait SECONDS   wait for dexmond's ALARM event of this command and print it (exit 1 if none)\n"
-    "oos = out of service, rts = return to service. The command is HMAC-SHA256 signed with the key,\n"
-    "stamped with the time and the next sequence number of FILE.seq (dexmond refuses old or replayed\n"
-    "commands). Exit 0 sent, 1 not sent (or --wait saw nothing), 2 bad arguments.\n";
+    "  --arm ID         the arm dexmond monitors (default: commands.arm_id of --config, else this\n"
+    "                   machine's id: give it where dexmond runs on another machine)\n"
+    "  --wait SECONDS   wait for dexmond's verdict on <prefix>ALARM_RESULT, signed with the same key,\n"
+    "                   and print it: applied (and the alarms it changed), refused or rejected, why\n"
+    "oos = out of service, rts = return to service (both need a key of role engineer). The command is\n"
+    "HMAC-SHA256 signed with the key, stamped with the time and the next sequence number of FILE.seq\n"
+    "(dexmond refuses old or replayed commands). A verdict whose MAC does not verify is not dexmond's:\n"
+    "it is ignored (and counted). Exit 0 sent (with --wait: applied), 1 not sent or no verdict within\n"
+    "--wait (dexmond not running, another prefix, a key dexmond does not hold: such a command gets no\n"
+    "verdict), 2 bad arguments, 3 refused (not applicable: its reason printed), 4 rejected (expired,\n"
+    "replayed, for another arm, seq too far ahead: its reason printed).\n";
 
 const char kKeygenUsage[] =
-    "usage: dexmon keygen OPERATOR [--out FILE] [--keys-file FILE]\n"
-    "  Makes a random 32-byte HMAC-SHA256 key for OPERATOR and writes \"OPERATOR HEXKEY\" to FILE\n"
-    "  (default OPERATOR.key; created mode 0600, never overwritten): the operator's --key for\n"
+    "usage: dexmon keygen OPERATOR [--out FILE] [--keys-file FILE] [--role operator|engineer]\n"
+    "  Makes a random 32-byte HMAC-SHA256 key for OPERATOR and writes \"OPERATOR HEXKEY [ROLE]\" to\n"
+    "  FILE (default OPERATOR.key; created mode 0600, never overwritten): the operator's --key for\n"
     "  `dexmon alarm`. --keys-file appends the same line to dexmond's keys file (commands.keys_file;\n"
-    "  created 0600 if missing), which must be readable by dexmond's user only.\n";
+    "  created 0600 if missing), which must be readable by dexmond's user only. --role: operator\n"
+    "  (default: ack, shelve up to commands.shelve_max_s, unshelve) or engineer (also out of service,\n"
+    "  return to service, shelves up to commands.engineer_shelve_max_s).\n";
 
 int8_t action_of(const std::string& a)
 {
@@ -97,29 +109,67 @@ int64_t next_seq(const std::string& key_file, int64_t now_us)
     return seq;
 }
 
+// The verdict awaited: the command's digest, the key its MAC must verify under.
 struct Wait {
     command::Command c;
-    bool seen = false;
+    const command::Key* key = nullptr;
+    std::string channel; // <prefix>ALARM_RESULT
+    uint8_t digest[32] = {};
+    int outcome = 0, forged = 0;
+    std::string text, changes;
 };
 
-void on_alarm(const lcm_recv_buf_t* rbuf, const char*, const dexmon_alarm_t* m, void* user)
+std::string alarm_name(int32_t code)
 {
-    (void)rbuf;
-    auto* w = static_cast<Wait*>(user);
-    if (w->seen || m->command_seq != w->c.seq || std::strcmp(m->operator_id, w->c.operator_id) != 0) return;
-    std::printf("dexmond: %s [%d] %s\n", m->name, int(m->state), m->text);
-    w->seen = true;
+    for (const alarm::Descriptor& row : alarm::table())
+        if (row.code == code) return row.name;
+    return "code " + std::to_string(code);
 }
 
-int wait_for_event(lcm_t* lcm, Wait& w, double seconds)
+void on_result(const lcm_recv_buf_t* rbuf, const char*, void* user)
+{
+    auto* w = static_cast<Wait*>(user);
+    const auto* p = static_cast<const uint8_t*>(rbuf->data);
+    if (w->outcome || rbuf->data_size > command::kMaxSigned) return;
+    if (!command::wire_mac_ok(w->key->key, w->channel.c_str(), p, rbuf->data_size)) {
+        ++w->forged; // not signed with this key: not dexmond's answer to us
+        return;
+    }
+    dexmon_alarm_result_t m;
+    if (dexmon_alarm_result_t_decode(p, 0, int(rbuf->data_size), &m) < 0) return;
+    if (std::memcmp(m.command_sha256, w->digest, 32) == 0 && m.seq == w->c.seq &&
+        std::strcmp(m.operator_id, w->c.operator_id) == 0) {
+        w->outcome = m.outcome;
+        w->text = util::escaped(m.text);
+        for (int i = 0; i < m.num_changed; ++i)
+            w->changes += "  " + cli::alarm_label(alarm_name(m.changed_code[i]), m.changed_instance[i]) + " now " +
+                          alarm::state_name(alarm::State(m.changed_state[i])) + "\n";
+    }
+    dexmon_alarm_result_t_decode_cleanup(&m);
+}
+
+// Exit 0 applied, 3 refused, 4 rejected, 1 no verdict of dexmond's within `seconds`.
+int wait_for_verdict(lcm_t* lcm, Wait& w, double seconds)
 {
     const int64_t end = util::realtime_us() + int64_t(seconds * 1e6);
-    while (!w.seen && util::realtime_us() < end) lcm_handle_timeout(lcm, 50);
-    if (!w.seen) std::fprintf(stderr, "dexmon alarm: no ALARM event of this command within %g s\n", seconds);
-    return w.seen ? 0 : 1;
+    while (!w.outcome && util::realtime_us() < end) lcm_handle_timeout(lcm, 50);
+    if (w.forged)
+        std::fprintf(stderr, "dexmon alarm: ignored %d answer(s) on %s not signed with this key (not dexmond's)\n",
+                     w.forged, w.channel.c_str());
+    if (!w.outcome) {
+        std::fprintf(stderr,
+                     "dexmon alarm: no verdict from dexmond within %g s (not running, another channel prefix or "
+                     "arm, or a key it does not hold: see its STATUS and journal)\n",
+                     seconds);
+        return 1;
+    }
+    std::printf("dexmond: %s\n%s", w.text.c_str(), w.changes.c_str());
+    if (w.outcome == DEXMON_ALARM_RESULT_T_OUTCOME_APPLIED) return 0;
+    return w.outcome == DEXMON_ALARM_RESULT_T_OUTCOME_REFUSED ? 3 : 4;
 }
 
-command::Command build(const cli::Options& o, const command::Key& key, const std::string& key_file)
+command::Command build(const cli::Options& o, const command::Key& key, const std::string& key_file,
+                       const std::string& arm)
 {
     command::Command c;
     c.action = action_of(o.positional[0]);
@@ -136,6 +186,8 @@ command::Command build(const cli::Options& o, const command::Key& key, const std
     if (!command::set(c.comment, o.get("--comment").c_str())) throw cli::UsageError("--comment: longer than 255 bytes");
     command::set(c.operator_id, key.operator_id);
     c.utime_us = util::realtime_us();
+    if (!command::set(c.arm_id, arm.c_str()) || !command::valid_arm_id(c.arm_id))
+        throw cli::UsageError("--arm / commands.arm_id '" + util::escaped(arm) + "' is not 1..63 of ASCII 0x21..0x7e");
     c.seq = next_seq(key_file, c.utime_us);
     return c;
 }
@@ -146,28 +198,34 @@ int send(const cli::Options& o)
     const std::string key_file = o.get("--key", default_key());
     const command::KeySet ks = command::load_keys(key_file);
     const command::Key& key = pick_key(ks, o.get("--operator"), key_file);
-    std::string prefix = o.get("--prefix");
-    if (prefix.empty()) prefix = load_config(cli::config_path(o)).publish.channel_prefix;
+    std::string prefix = o.get("--prefix"), arm = o.get("--arm");
+    if (prefix.empty() || arm.empty()) {
+        const Config cfg = load_config(cli::config_path(o));
+        if (prefix.empty()) prefix = cfg.publish.channel_prefix;
+        if (arm.empty()) arm = command::arm_id_or_machine(cfg.commands.arm_id);
+    }
     const double wait_s = o.values.count("--wait") ? cli::duration_us(o.get("--wait")) * 1e-6 : 0;
     Wait w;
-    w.c = build(o, key, key_file);
+    w.c = build(o, key, key_file, arm);
+    w.key = &key;
+    w.channel = prefix + "ALARM_RESULT";
     uint8_t wire[command::kMaxWire];
     const std::string channel = prefix + "ALARM_COMMAND";
     const int n = command::sign(w.c, key.key, channel.c_str(), wire, sizeof wire);
     if (n < 0) throw cli::UsageError("the command does not fit 1024 bytes");
+    command::sha256(wire, size_t(n), w.digest);
     const std::string url = o.get("--lcm-url");
     lcm_t* lcm = lcm_create(url.empty() ? nullptr : url.c_str());
     if (!lcm) throw std::runtime_error("--lcm-url '" + url + "': LCM could not start on it");
-    dexmon_alarm_t_subscription_t* sub =
-        wait_s > 0 ? dexmon_alarm_t_subscribe(lcm, (prefix + "ALARM").c_str(), on_alarm, &w) : nullptr;
+    lcm_subscription_t* sub = wait_s > 0 ? lcm_subscribe(lcm, w.channel.c_str(), on_result, &w) : nullptr;
     const int rc = lcm_publish(lcm, channel.c_str(), wire, unsigned(n));
     if (rc == 0)
         std::printf("sent %s %s%s as %s (seq %" PRId64 ") on %s\n", command::action_name(w.c.action),
                     o.positional[1].c_str(), o.positional.size() > 2 ? (" #" + o.positional[2]).c_str() : "",
                     w.c.operator_id, w.c.seq, channel.c_str());
     int status = rc == 0 ? 0 : 1;
-    if (rc == 0 && wait_s > 0) status = wait_for_event(lcm, w, wait_s);
-    if (sub) dexmon_alarm_t_unsubscribe(lcm, sub);
+    if (rc == 0 && wait_s > 0) status = wait_for_verdict(lcm, w, wait_s);
+    if (sub) lcm_unsubscribe(lcm, sub);
     lcm_destroy(lcm);
     return status;
 }
@@ -178,8 +236,8 @@ int cmd_alarm(int argc, char** argv)
 {
     try {
         const cli::Options o = cli::parse(
-            argc, argv, {"--for", "--comment", "--key", "--operator", "--config", "--prefix", "--lcm-url", "--wait"},
-            {});
+            argc, argv,
+            {"--for", "--comment", "--key", "--operator", "--config", "--prefix", "--lcm-url", "--wait", "--arm"}, {});
         if (o.has("--help")) {
             std::fputs(kAlarmUsage, stdout);
             return 0;
@@ -197,16 +255,19 @@ int cmd_alarm(int argc, char** argv)
 int cmd_keygen(int argc, char** argv)
 {
     try {
-        const cli::Options o = cli::parse(argc, argv, {"--out", "--keys-file"}, {});
+        const cli::Options o = cli::parse(argc, argv, {"--out", "--keys-file", "--role"}, {});
         if (o.has("--help")) {
             std::fputs(kKeygenUsage, stdout);
             return 0;
         }
         if (o.positional.size() != 1) throw cli::UsageError("needs one OPERATOR");
         const std::string op = o.positional[0];
-        const std::string out = o.get("--out", op + ".key");
-        command::make_key(op, out, o.get("--keys-file"));
-        std::printf("key of '%s' written to %s (mode 0600)%s%s\n", op.c_str(), out.c_str(),
+        const std::string out = o.get("--out", op + ".key"), role = o.get("--role", "operator");
+        if (role != "operator" && role != "engineer")
+            throw cli::UsageError("--role: '" + role + "' is not operator or engineer");
+        command::make_key(op, out, o.get("--keys-file"),
+                          role == "engineer" ? command::Role::ENGINEER : command::Role::OPERATOR);
+        std::printf("key of '%s' (role %s) written to %s (mode 0600)%s%s\n", op.c_str(), role.c_str(), out.c_str(),
                     o.has("--keys-file") ? ", appended to " : "", o.get("--keys-file").c_str());
         return 0;
     } catch (const cli::UsageError& e) {

@@ -211,12 +211,14 @@ journal:                        # SQLite (WAL): every alarm change, command, loa
   synchronous: normal           # normal: survives a crash of dexmond; full: also a power cut
 
 commands:                       # operator commands on <prefix>ALARM_COMMAND (dexmon alarm ...)
-  keys_file: ""                 # "OPERATOR HEXKEY" lines, only dexmond's user may read it
+  keys_file: ""                 # "OPERATOR HEXKEY [ROLE]" lines, only dexmond's user may read it
   window_s: 30                  # a command's time within +- this of dexmond's clock
-  shelve_max_s: 28800           # the longest shelve (8 h)
+  shelve_max_s: 28800           # the longest shelve of a key of role operator (8 h)
+  engineer_shelve_max_s: 604800 # the longest shelve of a key of role engineer (7 d)
   legacy_ack: false             # apply the unauthenticated <prefix>ALARM_ACK (anyone on the LAN)
 
 # Optional, absent here:
+# commands.arm_id: arm7          # the arm named in signed commands (absent: this machine's /etc/machine-id)
 # calibration: calibration.yaml  # a `dexmon calibrate` file: its c_v_m3, coulomb_nm, torque_constant_nm_a
 # record:                        # dexmond's own LCM log of everything it publishes
 #   path: dexmond.lcmlog         # relative to this file

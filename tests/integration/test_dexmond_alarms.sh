@@ -37,8 +37,9 @@ dxm_log "$T/part_b.src" "$T/part_b.log"
 cfg=$T/alarms.yaml
 dxm_config "$cfg" "s|^  legacy_ack: true|  legacy_ack: false|" "s|^  path: \"\"|  path: $T/journal.sqlite|" \
   "s|^  keys_file: \"\"|  keys_file: $T/operators.keys|"
-# op_check NAME REGEX ARGS...: `dexmon alarm ARGS` as alice, waiting for its ALARM event, which
-# must match REGEX (dexmon prints "dexmond: NAME [STATE] TEXT").
+# op_check NAME REGEX ARGS...: `dexmon alarm ARGS` as alice, waiting for dexmond's signed
+# verdict, which must be applied (exit 0) and match REGEX (dexmon prints "dexmond: applied" and
+# a line "  NAME #INSTANCE now STATE" per alarm changed).
 op_check() {
   local name=$1 re=$2 out
   shift 2
@@ -56,19 +57,19 @@ if ! dxm_start alarms "$cfg" "$url" --iface "$iface"; then
   exit 1
 fi
 op_check "alarms: dexmon alarm shelve DEXTERITY_LOW 1 --for 10m applied before the replay" \
-  'DEXTERITY_LOW \[5\] .* by alice' shelve DEXTERITY_LOW 1 --for 10m --comment "integration test"
+  'DEXTERITY_LOW #1 now SHELVED' shelve DEXTERITY_LOW 1 --for 10m --comment "integration test"
 tap_check "alarms: canplayer replays the excerpt's first 23.5 s" "${PIN_TX[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" \
   "$T/part_a.log" "$iface"
 dxm_caught_up alarms 240 || true
 unacked2() { "$dexmon" alarms list --journal "$T/journal.sqlite" 2> /dev/null | grep -qE '^DEXTERITY_LOW #2 +UNACKED'; }
 if wait_for 60 unacked2; then
-  op_check "alarms: dexmon alarm ack DEXTERITY_LOW 2 applied while #2 is active" 'DEXTERITY_LOW \[2\]' \
+  op_check "alarms: dexmon alarm ack DEXTERITY_LOW 2 applied while #2 is active" 'DEXTERITY_LOW #2 now ACKED' \
     ack DEXTERITY_LOW 2
 else
   tap_not_ok "alarms: DEXTERITY_LOW #2 UNACKED in the journal after the first part" \
     "$("$dexmon" alarms list --journal "$T/journal.sqlite" 2>&1)"
 fi
-op_check "alarms: dexmon alarm unshelve DEXTERITY_LOW 1 applied" 'DEXTERITY_LOW \[[01]\]' unshelve DEXTERITY_LOW 1
+op_check "alarms: dexmon alarm unshelve DEXTERITY_LOW 1 applied" 'DEXTERITY_LOW #1 now (NORMAL|UNACKED)' unshelve DEXTERITY_LOW 1
 tap_check "alarms: canplayer replays the rest of the excerpt" "${PIN_TX[@]}" "$DXM_ROOT/vcan_scripts/replay.sh" \
   "$T/part_b.log" "$iface"
 sleep 1.5

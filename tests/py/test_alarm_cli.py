@@ -165,7 +165,7 @@ def test_alarm_cli_shelve_and_ack_a_live_replay(tmp_path):
         alarms.wait("DEXTERITY_LOW", 1, alarm_t.STATE_UNACKED)
         r = run(DEXMON, "alarm", "shelve", "DEXTERITY_LOW", "1", "--for", "30m", "--comment", "seen, tank test",
                 "--key", str(alice), "--config", cfg, "--lcm-url", url, "--wait", "15")
-        assert r.returncode == 0 and "[5] DEXTERITY_LOW #1: " in r.stdout and "by alice" in r.stdout, r.stdout
+        assert r.returncode == 0 and "dexmond: applied\n  DEXTERITY_LOW #1 now SHELVED\n" in r.stdout, r.stdout
         r = run(DEXMON, "alarm", "ack", "all", "--key", str(bob), "--operator", "bob", "--config", cfg,
                 "--lcm-url", url)
         assert r.returncode == 0  # sent; dexmond rejects it
@@ -175,7 +175,7 @@ def test_alarm_cli_shelve_and_ack_a_live_replay(tmp_path):
         alarms.wait("SENSOR_STALE", 1, alarm_t.STATE_RTN_UNACKED)
         r = run(DEXMON, "alarm", "ack", "SENSOR_STALE", "1", "--key", str(alice), "--config", cfg,
                 "--lcm-url", url, "--wait", "9")
-        assert r.returncode == 0 and "[0] SENSOR_STALE #1: cleared" in r.stdout, r.stdout + r.stderr
+        assert r.returncode == 0 and "dexmond: applied\n  SENSOR_STALE #1 now NORMAL\n" in r.stdout, r.stdout + r.stderr
         assert d.wait(timeout=120) == 0
     finally:
         if d.poll() is None:

@@ -103,6 +103,8 @@ struct Recorder : publish::Sink {
     {
         if (record) alarms.push_back(alarm_rec(m));
     }
+    std::vector<std::vector<uint8_t>> results; // signed alarm_result_t encodings
+    void result(const uint8_t* data, size_t n) override { results.emplace_back(data, data + n); }
     struct ActRec {
         int64_t utime;
         bool confident;

@@ -74,14 +74,18 @@ struct FakeModel : daemon::ModelPort {
     void evaluate_viscosity(const EvalInput&, EvalResult& out) noexcept override { out = r; }
 };
 
-command::Key key(const char* op, uint8_t fill)
+command::Key key(const char* op, uint8_t fill, command::Role role = command::Role::OPERATOR)
 {
     command::Key k;
     command::set(k.operator_id, op);
     std::memset(k.key, fill, sizeof k.key);
+    k.role = role;
     return k;
 }
-const command::Key kAlice = key("alice", 0x11), kBob = key("bob", 0x22), kMallory = key("mallory", 0x33);
+// alice and bob may put alarms out of service, olga (role operator) not
+const command::Key kAlice = key("alice", 0x11, command::Role::ENGINEER),
+                   kBob = key("bob", 0x22, command::Role::ENGINEER), kOlga = key("olga", 0x44),
+                   kMallory = key("mallory", 0x33);
 
 Config config(const std::function<void(Config&)>& edit = {})
 {
@@ -109,8 +113,10 @@ struct Env {
         command::KeySet ks;
         ks.keys[0] = kAlice;
         ks.keys[1] = kBob;
-        ks.n = 2;
+        ks.keys[2] = kOlga;
+        ks.n = 3;
         core.set_keys(ks);
+        core.verifier().set_arm("arm7");
     }
     void run_s(double s)
     {
@@ -129,6 +135,7 @@ struct Env {
         c.utime_us = utime ? utime : now();
         c.seq = ++seq;
         command::set(c.operator_id, k.operator_id);
+        command::set(c.arm_id, "arm7");
         c.action = action;
         c.code = code;
         c.instance = instance;
@@ -411,7 +418,7 @@ void test_alarm_commands_refused(void**)
         const char* why;
     };
     const Case cases[] = {
-        {SHELVE, DEX, 1, 8 * 3600 * S + 1, "refused: shelve duration outside (0, commands.shelve_max_s]"},
+        {SHELVE, DEX, 1, 7 * 86400 * S + 1, "refused: shelve duration outside (0, commands.shelve_max_s]"},
         {SHELVE, -1, -1, S, "refused: only an acknowledgement may name every alarm (code -1)"},
         {OOS, 77, -1, 0, "refused: no such alarm code"},
         {ACK, DEX, 9, 0, "refused: no such alarm instance"},
@@ -452,11 +459,79 @@ void test_alarm_commands_reject_flood(void**)
     const std::vector<uint8_t> junk(40, 0xAB);
     for (int i = 0; i < 25; ++i) e.core.command(junk.data(), junk.size(), kChannel, e.now() + i, e.now());
     assert_int_equal(e.journal.commands.size(), 10);
-    e.core.command(junk.data(), junk.size(), kChannel, e.now() + S, e.now());
-    assert_int_equal(e.journal.commands.size(), 11);
+    e.run_s(1.1); // the second is over: its summary is journaled by the alarm tick, unprompted
     assert_string_equal(e.journal.events.back().c_str(),
-                        "commands: 15 rejected commands not journaled (more than 10 a second)");
+                        "commands: 15 more rejected commands or acks not journaled (more than 10 a second)");
+    e.core.command(junk.data(), junk.size(), kChannel, e.now(), e.now());
+    assert_int_equal(e.journal.commands.size(), 11);
     assert_int_equal(e.status().commands[2], 26);
+}
+
+// The result of the last command: decoded, its MAC checked under k (daemon_bus's recorder).
+struct Result {
+    int outcome = 0;
+    std::string text;
+    int changed = 0;
+};
+Result last_result(Env& e, const command::Key& k)
+{
+    assert_false(e.rec.results.empty());
+    const std::vector<uint8_t>& w = e.rec.results.back();
+    assert_true(command::wire_mac_ok(k.key, "DEXMON_ALARM_RESULT", w.data(), w.size()));
+    dexmon_alarm_result_t m;
+    assert_int_equal(dexmon_alarm_result_t_decode(w.data(), 0, int(w.size()), &m), int(w.size()));
+    Result r{m.outcome, m.text, m.num_changed};
+    dexmon_alarm_result_t_decode_cleanup(&m);
+    return r;
+}
+
+// Roles: olga (operator) may not put an alarm out of service nor shelve beyond shelve_max_s,
+// an engineer may; JOURNAL_FAILED is never shelved; each verdict answered, signed with the
+// signer's key; a journal that cannot record a command refuses it (not applied, seq kept).
+void test_alarm_commands_roles_and_results(void**)
+{
+    Env e;
+    e.run_s(2);
+    raise(e);
+    const struct {
+        const command::Key& k;
+        int8_t action;
+        int32_t code, instance;
+        int64_t dur;
+        int outcome;
+        const char* text;
+    } rows[] = {
+        {kOlga, OOS, DEX, 1, 0, DEXMON_ALARM_RESULT_T_OUTCOME_REFUSED,
+         "refused: role operator: out of service and return to service need the engineer role"},
+        {kOlga, SHELVE, DEX, 1, 8 * 3600 * S + 1, DEXMON_ALARM_RESULT_T_OUTCOME_REFUSED,
+         "refused: role operator: shelves longer than commands.shelve_max_s need the engineer role"},
+        {kAlice, SHELVE, DEXMON_ALARM_T_CODE_JOURNAL_FAILED, -1, S, DEXMON_ALARM_RESULT_T_OUTCOME_REFUSED,
+         "refused: JOURNAL_FAILED stays in service: it says that commands are not being recorded"},
+        {kAlice, SHELVE, DEX, 1, 8 * 3600 * S + 1, DEXMON_ALARM_RESULT_T_OUTCOME_APPLIED, "applied"},
+        {kOlga, UNSHELVE, DEX, 1, 0, DEXMON_ALARM_RESULT_T_OUTCOME_APPLIED, "applied"},
+    };
+    for (const auto& r : rows) {
+        e.send(r.k, r.action, r.code, r.instance, r.dur);
+        const Result got = last_result(e, r.k);
+        if (got.outcome != r.outcome || got.text != r.text)
+            fail_msg("%s: %d '%s', want %d '%s'", r.k.operator_id, got.outcome, got.text.c_str(), r.outcome, r.text);
+    }
+    assert_int_equal(int(e.core.alarm_state(DEX, 1)), int(alarm::State::UNACKED));
+    assert_int_equal(last_result(e, kOlga).changed, 1);
+    // the journal down: refused, nothing changes, the same bytes are REPLAYED after
+    e.journal.h = journal::Health::FAILED;
+    const std::vector<uint8_t> w = e.wire(kOlga, ACK, DEX, 1);
+    assert_int_equal(int(e.send(w)), int(command::Verdict::OK));
+    const Result down = last_result(e, kOlga);
+    assert_int_equal(down.outcome, DEXMON_ALARM_RESULT_T_OUTCOME_REFUSED);
+    assert_true(down.text.rfind("refused: the journal cannot record it", 0) == 0);
+    assert_int_equal(int(e.core.alarm_state(DEX, 1)), int(alarm::State::UNACKED));
+    assert_int_equal(int(e.send(w)), int(command::Verdict::REPLAYED));
+    assert_int_equal(last_result(e, kOlga).outcome, DEXMON_ALARM_RESULT_T_OUTCOME_REJECTED);
+    // a forgery gets no answer
+    const size_t n = e.rec.results.size();
+    e.send(e.wire(kMallory, ACK, DEX, 1));
+    assert_int_equal(e.rec.results.size(), n);
 }
 
 // A core restored from another's journal publishes its non-NORMAL alarms as they were (same seq,
@@ -535,6 +610,7 @@ int main()
         cmocka_unit_test(test_alarm_commands_refused),
         cmocka_unit_test(test_alarm_commands_legacy_ack),
         cmocka_unit_test(test_alarm_commands_reject_flood),
+        cmocka_unit_test(test_alarm_commands_roles_and_results),
         cmocka_unit_test(test_alarm_commands_restore),
         cmocka_unit_test(test_alarm_commands_no_alarm_before_first_frame),
         cmocka_unit_test(test_alarm_commands_silent_bus_one_alarm),

@@ -37,6 +37,7 @@ dexmon_alarm_command_t lcm_msg(const char* op, const char* comment)
     m.utime = 1765000000123456;
     m.seq = -7; // any int64 round-trips
     m.operator_id = const_cast<char*>(op);
+    m.arm_id = const_cast<char*>("arm7");
     m.action = DEXMON_ALARM_COMMAND_T_ACTION_SHELVE;
     m.code = 1;
     m.instance = -1;
@@ -96,7 +97,7 @@ void test_command_decode_rejects(void**)
     Command c;
     for (size_t n = 0; n < good.size(); ++n)
         if (decode(good.data(), n, c)) fail_msg("a %zu-byte prefix of %zu decoded", n, good.size());
-    const size_t op_len = 24, action = op_len + 4 + 6; // "alice\0"
+    const size_t op_len = 24, arm_len = op_len + 4 + 6, action = arm_len + 4 + 5; // "alice\0", "arm7\0"
     struct Bad {
         const char* name;
         std::function<void(std::vector<uint8_t>&)> edit;
@@ -107,6 +108,10 @@ void test_command_decode_rejects(void**)
         {"operator length past the end", [&](std::vector<uint8_t>& b) { put32(b, op_len, 0x10000000); }},
         {"operator not NUL-terminated", [&](std::vector<uint8_t>& b) { b[op_len + 4 + 5] = 'x'; }},
         {"a NUL inside the operator", [&](std::vector<uint8_t>& b) { b[op_len + 4 + 2] = 0; }},
+        {"a newline in the operator", [&](std::vector<uint8_t>& b) { b[op_len + 4 + 2] = '\n'; }},
+        {"an ESC in the operator", [&](std::vector<uint8_t>& b) { b[op_len + 4 + 1] = 0x1b; }},
+        {"a space in the arm", [&](std::vector<uint8_t>& b) { b[arm_len + 4 + 1] = ' '; }},
+        {"arm length 0", [&](std::vector<uint8_t>& b) { put32(b, arm_len, 0); }},
         {"action 0", [&](std::vector<uint8_t>& b) { b[action] = 0; }},
         {"action 6", [&](std::vector<uint8_t>& b) { b[action] = 6; }},
         {"a byte after the mac", [](std::vector<uint8_t>& b) { b.push_back(0); }},
@@ -136,10 +141,11 @@ KeySet keys_of(std::initializer_list<std::pair<const char*, uint8_t>> ks)
 }
 
 std::vector<uint8_t> signed_wire(const char* op, uint8_t key_byte, int64_t utime, int64_t seq,
-                                 const char* channel = "P_ALARM_COMMAND")
+                                 const char* channel = "P_ALARM_COMMAND", const char* arm = "arm7")
 {
     Command c;
     set(c.operator_id, op);
+    set(c.arm_id, arm);
     c.utime_us = utime;
     c.seq = seq;
     c.action = DEXMON_ALARM_COMMAND_T_ACTION_ACK;
@@ -159,6 +165,7 @@ void test_command_verifier_order(void**)
     Verifier v;
     v.set_keys(keys_of({{"alice", 1}, {"bob", 2}}));
     v.set_window(W);
+    v.set_arm("arm7");
     struct Row {
         const char* name;
         std::vector<uint8_t> w;
@@ -176,13 +183,20 @@ void test_command_verifier_order(void**)
         {"next seq", signed_wire("alice", 1, now + W, 6), V::OK},
         {"bob's own seqs", signed_wire("bob", 2, now, 1), V::OK},
         {"another channel", signed_wire("bob", 2, now, 2, "Q_ALARM_COMMAND"), V::BAD_MAC},
+        {"another arm, same prefix and key", signed_wire("bob", 2, now, 2, "P_ALARM_COMMAND", "arm8"), V::OTHER_ARM},
+        {"seq INT64_MAX", signed_wire("bob", 2, now, INT64_MAX), V::SEQ_AHEAD},
+        {"seq 2^32 above now", signed_wire("bob", 2, now, now + (int64_t(1) << 32) + 1), V::SEQ_AHEAD},
+        {"utime INT64_MIN (no overflow)", signed_wire("bob", 2, INT64_MIN, 3), V::EXPIRED},
+        {"utime now - 2^63 (no overflow)", signed_wire("bob", 2, now + INT64_MIN, 3), V::EXPIRED},
+        {"utime INT64_MAX (no overflow)", signed_wire("bob", 2, INT64_MAX, 3), V::EXPIRED},
+        {"seq within 2^32 of now", signed_wire("bob", 2, now, now + (int64_t(1) << 32)), V::OK},
     };
     for (const Row& r : rows) {
         Command c;
         const V got = v.verify(r.w.data(), r.w.size(), "P_ALARM_COMMAND", now, c);
         if (got != r.want) fail_msg("%s: %s, want %s", r.name, verdict_name(got), verdict_name(r.want));
     }
-    assert_true(v.last_seq("alice") == 6 && v.last_seq("bob") == 1 && v.last_seq("carol") == 0);
+    assert_true(v.last_seq("alice") == 6 && v.last_seq("bob") == now + (int64_t(1) << 32) && v.last_seq("carol") == 0);
     v.set_keys(keys_of({{"alice", 1}})); // SIGHUP: seqs stay
     Command c;
     const std::vector<uint8_t> again = signed_wire("alice", 1, now, 6);
@@ -209,17 +223,26 @@ void write_file(const std::string& path, const std::string& text, mode_t mode)
     chmod(path.c_str(), mode);
 }
 
-// The keys file: lines, comments, and every way it is refused, naming file and line.
+// The keys file: lines, comments, roles, and every way it is refused, naming file and line and
+// never quoting a key (whatever field it is in).
 void test_command_keys_file(void**)
 {
     const std::string d = tmp_dir(), f = d + "/operators.keys";
-    const std::string k64(64, 'a');
-    write_file(f, "# keys\n\nalice " + k64 + "\n  bob   " + std::string(64, 'B') + "  \n", 0600);
+    std::string k64, kB; // 32 distinct bytes each
+    for (int i = 0; i < 32; ++i) {
+        char b[8];
+        std::snprintf(b, sizeof b, "%02x", i * 7 + 3);
+        k64 += b;
+        std::snprintf(b, sizeof b, "%02X", 255 - i * 5);
+        kB += b;
+    }
+    write_file(f, "# keys\n\nalice " + k64 + "\n  bob   " + kB + "  engineer\n", 0600);
     const KeySet ks = load_keys(f);
     assert_int_equal(ks.n, 2);
     assert_non_null(ks.find("bob"));
-    assert_int_equal(ks.find("alice")->key[0], 0xaa);
-    assert_int_equal(ks.find("bob")->key[31], 0xbb);
+    assert_int_equal(ks.find("alice")->key[0], 0x03);
+    assert_int_equal(ks.find("bob")->key[31], 255 - 31 * 5);
+    assert_true(ks.find("alice")->role == Role::OPERATOR && ks.find("bob")->role == Role::ENGINEER);
     struct Bad {
         std::string text;
         mode_t mode;
@@ -229,11 +252,16 @@ void test_command_keys_file(void**)
         {"alice " + k64 + "\n", 0640, f + ": readable or writable by group or others (mode 0640): chmod 600 " + f},
         {"alice " + k64 + "\n", 0604, "(mode 0604)"},
         {"alice " + k64.substr(1) + "\n", 0600, f + ":1: the key of 'alice' is not 64 hex digits"},
-        {"alice " + std::string(63, 'a') + "g\n", 0600, ":1: the key of 'alice' is not 64 hex digits"},
-        {"\nal!ce " + k64 + "\n", 0600, f + ":2: 'al!ce' is not an operator name"},
+        {"alice " + k64.substr(1) + "g\n", 0600, ":1: the key of 'alice' is not 64 hex digits"},
+        {"\nal!ce " + k64 + "\n", 0600, f + ":2: the first field is not an operator name"},
         {"alice\n", 0600, ":1: no key after 'alice'"},
-        {"alice " + k64 + " extra\n", 0600, ":1: more than an operator and a key"},
+        {"alice " + k64 + " engineer extra\n", 0600, ":1: more than an operator, a key and a role"},
+        {"alice " + k64 + " admin\n", 0600, ":1: the role of 'alice' is not operator or engineer"},
         {"alice " + k64 + "\nalice " + k64 + "\n", 0600, ":2: 'alice' again"},
+        {"# a key alone\n" + k64 + "\n", 0600, ":2: the first field looks like a key"},
+        {k64 + " alice\n", 0600, ":1: the first field looks like a key"},
+        {"alice " + std::string(64, '0') + "\n", 0600, ":1: the key of 'alice' is all zero or of too few distinct"},
+        {"alice " + std::string(32, 'a') + std::string(32, 'b') + "\n", 0600, "of too few distinct bytes"},
     };
     for (const Bad& b : bad) {
         write_file(f, b.text, b.mode);
@@ -243,6 +271,18 @@ void test_command_keys_file(void**)
         } catch (const KeyFileError& e) {
             if (std::string(e.what()).find(b.want) == std::string::npos)
                 fail_msg("'%s' lacks '%s'", e.what(), b.want.c_str());
+            if (std::strstr(e.what(), k64.substr(0, 16).c_str())) fail_msg("'%s' quotes the key", e.what());
+        }
+    }
+    // a FIFO (no writer: a blocking open would wait for ever), a directory: refused at once
+    const std::string fifo = d + "/fifo.keys";
+    assert_int_equal(mkfifo(fifo.c_str(), 0600), 0);
+    for (const std::string& p : {fifo, d}) {
+        try {
+            load_keys(p);
+            fail_msg("%s accepted", p.c_str());
+        } catch (const KeyFileError& e) {
+            assert_non_null(std::strstr(e.what(), p.c_str()));
         }
     }
     try {
@@ -253,7 +293,7 @@ void test_command_keys_file(void**)
     }
     // make_key: the operator's file (0600, never overwritten) and the daemon's, appended
     const std::string mine = d + "/carol.key", daemon = d + "/daemon.keys";
-    const std::string line = make_key("carol", mine, daemon);
+    make_key("carol", mine, daemon);
     struct stat st {};
     assert_int_equal(stat(mine.c_str(), &st), 0);
     assert_int_equal(st.st_mode & 0777, 0600);
@@ -274,7 +314,9 @@ void test_command_keys_file(void**)
     } catch (const KeyFileError& e) {
         assert_non_null(std::strstr(e.what(), "cannot create"));
     }
-    assert_int_equal(line.size(), 5 + 1 + 64 + 1);
+    make_key("frank", d + "/frank.key", daemon, Role::ENGINEER);
+    assert_true(load_keys(daemon).find("frank")->role == Role::ENGINEER);
+    assert_true(load_keys(daemon).find("carol")->role == Role::OPERATOR);
     assert_int_equal(std::system(("rm -rf " + d).c_str()), 0);
 }
 

@@ -297,6 +297,17 @@ std::vector<Section> bus_sections()
     return out;
 }
 
+void commands_rules(const Section&, const void* p, const Check& c)
+{
+    const CommandsConfig& k = self<CommandsConfig>(p);
+    if (k.engineer_shelve_max_s < k.shelve_max_s)
+        c.reject(c.key("engineer_shelve_max_s"),
+                 config::fmt(k.engineer_shelve_max_s) + " is below shelve_max_s (" + config::fmt(k.shelve_max_s) + ")");
+    bool ok = k.arm_id.size() < 64;
+    for (char ch : k.arm_id) ok = ok && ch >= 0x21 && ch <= 0x7e;
+    if (!ok) c.reject(c.key("arm_id"), "has a character outside ASCII 0x21..0x7e or more than 63 of them");
+}
+
 std::vector<Section> operation_sections()
 {
     using J = JournalConfig;
@@ -328,10 +339,19 @@ std::vector<Section> operation_sections()
                       "\"OPERATOR HEXKEY\" lines, readable by dexmond's user only; \"\": every command is rejected"),
          row("window_s", member<&K::window_s>(), {0, 3600, true}, "s",
              "a command's time within +- this of dexmond's clock"),
-         row("shelve_max_s", member<&K::shelve_max_s>(), {0, 7 * 86400, true}, "s", "the longest shelve"),
+         row("shelve_max_s", member<&K::shelve_max_s>(), {0, 7 * 86400, true}, "s",
+             "the longest shelve of a key of role operator"),
+         row("engineer_shelve_max_s", member<&K::engineer_shelve_max_s>(), {0, 30 * 86400, true}, "s",
+             "the longest shelve of a key of role engineer (at least shelve_max_s)")
+             .opt(),
          config::flag("legacy_ack", member<&K::legacy_ack>(),
-                      "apply the unauthenticated <prefix>ALARM_ACK (anyone on the LAN)")});
+                      "apply the unauthenticated <prefix>ALARM_ACK (anyone on the LAN)"),
+         config::text("arm_id", member<&K::arm_id>(),
+                      "the arm's name in every signed command (1..63 of ASCII 0x21..0x7e); absent: /etc/machine-id")
+             .opt()});
     commands.presence = Section::Presence::optional;
+    commands.rules = commands_rules;
+    commands.rules_doc = "engineer_shelve_max_s >= shelve_max_s; arm_id printable ASCII without spaces";
     out.push_back(commands);
     return out;
 }

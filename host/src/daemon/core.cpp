@@ -31,6 +31,7 @@ void Core::configure(const Config& cfg)
     legacy_ack_ = cfg.commands.legacy_ack;
     verifier_.set_window(std::llround(cfg.commands.window_s * 1e6));
     shelve_max_us_ = std::llround(cfg.commands.shelve_max_s * 1e6);
+    engineer_shelve_max_us_ = std::llround(cfg.commands.engineer_shelve_max_s * 1e6);
     suppression_ = cfg.suppression;
     launch_recovery_.hold_us = std::llround(cfg.suppression.launch_recovery_hold_s * 1e6);
 }
@@ -294,6 +295,7 @@ void Core::alarm_tick(int64_t t) noexcept
     inputs_.e2e_errors_per_s = e2e_.tick(bus_.e2e_errors());
     alarms_.update(alarm::kOnTick, inputs_, t);
     log_sync_mode(t, false);
+    flush_rejections(t);
     if (t - last_set_us_ >= kSnapshotUs && t - last_snapshot_us_ >= kSnapshotUs) {
         state::SampleSet snap;
         asm_.snapshot(t, snap);
@@ -315,6 +317,7 @@ void Core::alarm_changed(const alarm::Slot& s, int64_t t_us) noexcept
     log_.event(t_us, text);
     if (journal_) journal_->transition(m, s.m.snapshot()); // before it is published
     sink_.alarm(m);
+    verdicts_.changed(m.code, m.instance, m.state); // while a command is applied
 }
 
 void Core::publish_status(int64_t now_us) noexcept

@@ -1,8 +1,10 @@
-// dexmond core: operator commands, legacy acks, journal events and restore (core.hpp).
+// dexmond core: operator commands, their verdicts, legacy acks, journal events and restore (core.hpp).
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 
 #include "dexmon/daemon/core.hpp"
+#include "dexmon/util/escape.hpp"
 
 namespace dexmon::daemon {
 
@@ -19,26 +21,19 @@ void Core::journal_at_start(const std::string& kind, const std::string& text)
         start_events_.emplace_back(kind, text);
 }
 
-// At most 10 rejections a second of receive time are journaled and logged; a summary of the
-// rest goes into the journal when the second is over.
-bool Core::journal_budget(int64_t recv_us) noexcept
+// At most 10 rejections a second (dexmond's clock) are journaled and logged; the summary of the
+// rest is journaled and logged once their second is over (flush_rejections, on the alarm tick).
+bool Core::journal_budget() noexcept { return rejections_.admit(now_us_); }
+
+void Core::flush_rejections(int64_t t_us) noexcept
 {
-    if (recv_us - budget_window_us_ >= 1000000 || recv_us < budget_window_us_) {
-        if (budget_dropped_ > 0) {
-            char text[128];
-            std::snprintf(text, sizeof text, "%" PRId64 " rejected commands not journaled (more than 10 a second)",
-                          budget_dropped_);
-            journal_event(recv_us, "commands", text);
-        }
-        budget_window_us_ = recv_us;
-        budget_used_ = budget_dropped_ = 0;
-    }
-    if (budget_used_ < 10) {
-        ++budget_used_;
-        return true;
-    }
-    ++budget_dropped_;
-    return false;
+    const int64_t n = rejections_.flush(t_us);
+    if (n == 0) return;
+    char text[128];
+    std::snprintf(text, sizeof text, "%" PRId64 " more rejected commands or acks not journaled (more than 10 a second)",
+                  n);
+    journal_event(t_us, "commands", text);
+    log_.event(t_us, text);
 }
 
 int Core::legacy_ack(int32_t code, int32_t instance, const char* operator_name, int64_t recv_us,
@@ -51,12 +46,13 @@ int Core::legacy_ack(int32_t code, int32_t instance, const char* operator_name, 
     r.instance = instance;
     if (!legacy_ack_) {
         ++commands_.legacy_ignored;
-        if (!journal_budget(recv_us)) return -1;
+        if (!journal_budget()) return -1;
         r.verdict = "ignored: unauthenticated ALARM_ACK (commands.legacy_ack is false)";
         if (journal_) journal_->command(r);
-        char text[160];
+        char text[200], who[96];
+        util::escape(operator_name, who, sizeof who);
         std::snprintf(text, sizeof text, "ALARM_ACK code %d instance %d by '%s' ignored (commands.legacy_ack is false)",
-                      int(code), int(instance), operator_name);
+                      int(code), int(instance), who);
         log_.event(now_us_, text);
         return -1;
     }
@@ -74,11 +70,24 @@ command::Verdict Core::command(const uint8_t* data, size_t n, const char* channe
 {
     command::Command c;
     const command::Verdict v = verifier_.verify(data, n, channel, recv_us, c);
+    const command::Key* signer = verifier_.signer();
+    if (signer) {
+        verdicts_.begin(c, data, n);
+        std::snprintf(result_channel_, sizeof result_channel_, "%.*sALARM_RESULT",
+                      int(std::strlen(channel) > 13 ? std::strlen(channel) - 13 : 0), channel); // "ALARM_COMMAND"
+    }
     if (v == command::Verdict::OK)
-        apply_command(c, recv_us, apply_us < now_us_ ? now_us_ : apply_us);
+        apply_command(c, recv_us, apply_us < now_us_ ? now_us_ : apply_us, *signer);
     else
         reject(v, c, n, recv_us);
     return v;
+}
+
+void Core::send_result(int8_t outcome, const char* text, const command::Key& key, int64_t t_us) noexcept
+{
+    static uint8_t wire[Verdicts::kMaxResult]; // the core's thread only
+    const int n = verdicts_.finish(outcome, text, verifier_.arm(), key, result_channel_, t_us, wire, sizeof wire);
+    if (n > 0) sink_.result(wire, size_t(n));
 }
 
 namespace {
@@ -101,13 +110,17 @@ journal::CommandRecord command_record(const command::Command& c, int64_t recv_us
 
 } // namespace
 
+// A rejection is counted always; journaled, logged and (signed ones) answered within the budget.
 void Core::reject(command::Verdict v, const command::Command& c, size_t n, int64_t recv_us) noexcept
 {
     ++commands_.rejected[size_t(v)];
-    if (!journal_budget(recv_us)) return;
+    if (!journal_budget()) return;
     const bool decoded = v != command::Verdict::MALFORMED;
-    char verdict[64], text[256];
-    std::snprintf(verdict, sizeof verdict, "rejected: %s", command::verdict_name(v));
+    char verdict[96], text[256];
+    if (v == command::Verdict::OTHER_ARM)
+        std::snprintf(verdict, sizeof verdict, "rejected: for arm '%s', this is arm '%s'", c.arm_id, verifier_.arm());
+    else
+        std::snprintf(verdict, sizeof verdict, "rejected: %s", command::verdict_name(v));
     journal::CommandRecord r = decoded ? command_record(c, recv_us) : journal::CommandRecord{};
     r.recv_us = recv_us;
     r.verdict = verdict;
@@ -115,32 +128,57 @@ void Core::reject(command::Verdict v, const command::Command& c, size_t n, int64
     std::snprintf(text, sizeof text, "ALARM_COMMAND (%zu bytes) %s%s%s", n, verdict, decoded ? ": operator " : "",
                   decoded ? c.operator_id : "");
     log_.event(now_us_, text);
+    if (const command::Key* k = verifier_.signer())
+        send_result(DEXMON_ALARM_RESULT_T_OUTCOME_REJECTED, verdict, *k, now_us_);
 }
 
-// Journaled with what it does, then applied (so its seq is kept before anything changes).
-void Core::apply_command(const command::Command& c, int64_t recv_us, int64_t t) noexcept
+// Why c may not be applied, or null: the signer's role, the journal's own alarm, the bank.
+const char* Core::refusal(const command::Command& c) const noexcept
+{
+    const auto a = alarm::Action(c.action);
+    const bool engineer = c.role == command::Role::ENGINEER;
+    if (!engineer && (a == alarm::Action::OUT_OF_SERVICE || a == alarm::Action::RETURN_TO_SERVICE))
+        return "role operator: out of service and return to service need the engineer role";
+    if ((a == alarm::Action::SHELVE || a == alarm::Action::OUT_OF_SERVICE) &&
+        c.code == DEXMON_ALARM_T_CODE_JOURNAL_FAILED)
+        return "JOURNAL_FAILED stays in service: it says that commands are not being recorded";
+    if (a == alarm::Action::SHELVE && !engineer && c.duration_us > shelve_max_us_ &&
+        c.duration_us <= engineer_shelve_max_us_)
+        return "role operator: shelves longer than commands.shelve_max_s need the engineer role";
+    return alarms_.check(a, c.code, c.instance, c.duration_us, engineer ? engineer_shelve_max_us_ : shelve_max_us_);
+}
+
+// Journaled with what it does, then applied: a command the journal cannot record is refused
+// (its seq is kept in memory: the same bytes are REPLAYED until a restart, EXPIRED after).
+void Core::apply_command(const command::Command& c, int64_t recv_us, int64_t t, const command::Key& key) noexcept
 {
     const auto a = alarm::Action(c.action);
     const int64_t until = a == alarm::Action::SHELVE ? t + c.duration_us : 0;
-    const char* why = alarms_.check(a, c.code, c.instance, c.duration_us, shelve_max_us_);
-    char verdict[160], text[320];
+    const char* why = refusal(c);
+    char verdict[320], text[448];
     journal::CommandRecord r = command_record(c, recv_us);
     r.authenticated = true;
     if (why) {
-        ++commands_.refused;
         std::snprintf(verdict, sizeof verdict, "refused: %s", why);
     } else {
-        ++commands_.applied;
         r.apply_us = t;
         r.changed = alarms_.preview(a, c.code, c.instance, until, t);
         std::snprintf(verdict, sizeof verdict, "applied");
     }
     r.verdict = verdict;
-    if (journal_) journal_->command(r);
-    std::snprintf(text, sizeof text, "ALARM_COMMAND %s code %d instance %d by '%s': %s, %d alarm(s) changed",
-                  command::action_name(c.action), int(c.code), int(c.instance), c.operator_id, verdict, r.changed);
+    if (journal_ && !journal_->command(r) && !why) {
+        why = "the journal cannot record it";
+        std::snprintf(verdict, sizeof verdict, "refused: the journal cannot record it (JOURNAL_FAILED: %s)",
+                      journal_->error());
+        r.changed = 0;
+    }
+    why ? ++commands_.refused : ++commands_.applied;
+    std::snprintf(text, sizeof text, "ALARM_COMMAND %s code %d instance %d by '%s' (%s): %s, %d alarm(s) changed",
+                  command::action_name(c.action), int(c.code), int(c.instance), c.operator_id,
+                  command::role_name(c.role), verdict, why ? 0 : r.changed);
     log_.event(t, text);
     if (!why) alarms_.apply(a, c.code, c.instance, until, t, c.operator_id, c.seq);
+    send_result(why ? DEXMON_ALARM_RESULT_T_OUTCOME_REFUSED : DEXMON_ALARM_RESULT_T_OUTCOME_APPLIED, verdict, key, t);
 }
 
 int Core::restore(const std::vector<journal::AlarmState>& states) noexcept

@@ -217,6 +217,9 @@ void Messages::status_operations(const StatusFacts& f) noexcept
         st_.commands_rejected_bad_mac = c.rejected[3];
         st_.commands_rejected_expired = c.rejected[4];
         st_.commands_rejected_replayed = c.rejected[5];
+        st_.commands_rejected_other_arm = c.rejected[6];
+        st_.commands_rejected_seq_ahead = c.rejected[7];
+        st_.commands_dropped = c.dropped;
         st_.legacy_acks_applied = c.legacy_applied;
         st_.legacy_acks_ignored = c.legacy_ignored;
     }

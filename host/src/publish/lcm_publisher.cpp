@@ -73,6 +73,7 @@ void LcmPublisher::apply_prefix(const std::string& p)
     ch_[STATUS] = p + "STATUS";
     ch_[ALARM] = p + "ALARM";
     ch_[ACTUATOR] = p + "ACTUATOR";
+    ch_[RESULT] = p + "ALARM_RESULT";
     ch_ack_ = p + "ALARM_ACK";
     ch_cmd_ = p + "ALARM_COMMAND";
     if (ack_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(ack_sub_));
@@ -281,11 +282,40 @@ void LcmPublisher::actuator(const dexmon_actuator_health_t& m)
     queue(ACTUATOR, m, dexmon_actuator_health_t_encode, 0);
 }
 
+// Already encoded and signed: copied as it is (its MAC covers these bytes).
+void LcmPublisher::result(const uint8_t* data, size_t n)
+{
+    struct Raw {
+        const uint8_t* p;
+        size_t n;
+    };
+    const auto copy = [](void* buf, int, int cap, const Raw* r) -> int {
+        if (r->n > size_t(cap)) return -1;
+        std::memcpy(buf, r->p, r->n);
+        return int(r->n);
+    };
+    const Raw r{data, n};
+    queue(RESULT, r, copy, 0);
+    alarm_queued_ = !ring_.empty(); // the operator waits for it
+}
+
 // Either thread: one throttle for every error line of the publisher, by the wall clock.
 bool LcmPublisher::may_log()
 {
     std::lock_guard<std::mutex> lock(log_mu_);
     return log_.admit(realtime_us());
+}
+
+// The publisher's thread, idle or not, at least every 200 ms.
+void LcmPublisher::flush_log()
+{
+    int64_t n;
+    {
+        std::lock_guard<std::mutex> lock(log_mu_);
+        n = log_.flush(realtime_us());
+    }
+    if (n > 0)
+        std::fprintf(stderr, "dexmond: %lld more LCM input or output errors (more than 10 a second)\n", (long long)n);
 }
 
 // Either thread: an encoder refused the message (longer than kMaxMessage); it is dropped.
@@ -308,7 +338,7 @@ void LcmPublisher::publish(Tag tag, const uint8_t* data, size_t size, int64_t tr
 
 int LcmPublisher::poll_incoming()
 {
-    for (int i = 0; i < 64 && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
+    for (int i = 0; i < 256 && ack_count_ < kAcks && cmd_count_ < kCommands && lcm_handle_timeout(lcm_, 0) > 0; ++i) {
     }
     return ack_count_ + cmd_count_;
 }
@@ -367,6 +397,7 @@ void LcmPublisher::run()
         poll(&fd, 1, 200);
         sleeping_.store(false, std::memory_order_seq_cst);
         if (record_) record_->tick(); // idle: what waits in its buffer reaches the file in time
+        flush_log();
         if (fd.revents) {
             uint64_t v;
             if (read(wake_fd_, &v, sizeof v) < 0) {

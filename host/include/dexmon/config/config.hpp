@@ -94,10 +94,12 @@ struct JournalConfig {
 };
 // commands: authenticated operator commands on <prefix>ALARM_COMMAND (dexmon/command/command.hpp).
 struct CommandsConfig {
-    std::string keys_file;       // resolved like urdf; "" = no operator keys: every command is rejected
-    double window_s = 30;        // a command's utime within +- this of dexmond's clock
-    double shelve_max_s = 28800; // the longest shelve
-    bool legacy_ack = false;     // apply the unauthenticated <prefix>ALARM_ACK
+    std::string keys_file;                 // resolved like urdf; "" = no operator keys: every command is rejected
+    double window_s = 30;                  // a command's utime within +- this of dexmond's clock
+    double shelve_max_s = 28800;           // the longest shelve of an operator
+    double engineer_shelve_max_s = 604800; // the longest shelve of an engineer
+    bool legacy_ack = false;               // apply the unauthenticated <prefix>ALARM_ACK
+    std::string arm_id;                    // in every signed command; absent ("") = this machine's id (/etc/machine-id)
 };
 
 struct Config : ModelConfig {

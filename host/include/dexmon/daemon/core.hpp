@@ -16,6 +16,7 @@
 #include "dexmon/daemon/messages.hpp"
 #include "dexmon/daemon/ports.hpp"
 #include "dexmon/daemon/timeline.hpp"
+#include "dexmon/daemon/verdicts.hpp"
 #include "dexmon/daemon/windows.hpp"
 #include "dexmon/publish/sink.hpp"
 #include "dexmon/state/bus_monitor.hpp"
@@ -44,10 +45,14 @@ namespace dexmon::daemon {
 // Every alarm change is written to the journal (if one is attached) and then published on
 // ALARM and written to the LogPort; every non-NORMAL alarm is published again (same seq,
 // utime, value and text) after each STATUS.
-// Operator commands (ALARM_COMMAND, command.hpp): verified (keys, MAC, window, seq), journaled
-// with their verdict, then applied to the alarm bank at their time on the core's time line;
-// rejections are counted in STATUS and journaled (at most 10 a second: a flood of forgeries
-// does not fill the disk). Acks (ALARM_ACK, unauthenticated): applied only with
+// Operator commands (ALARM_COMMAND, command.hpp): verified (keys, MAC, arm, window, seq),
+// checked against the signer's role, journaled with their verdict and, only once the journal
+// has them, applied to the alarm bank at their time on the core's time line (a command the
+// journal cannot record is refused). Every command whose MAC verified is answered on
+// ALARM_RESULT, signed with its operator's key (verdicts.hpp); rejections are counted in
+// STATUS, journaled, logged and answered at most 10 a second (a flood of forgeries fills
+// neither the disk nor the log nor the bus), the rest summarised when their second is over.
+// Acks (ALARM_ACK, unauthenticated): applied only with
 // commands.legacy_ack, else ignored, counted and journaled; code -1 = every code, instance
 // -1 = every instance. Nodes are awaited until their first frame (their alarms unavailable,
 // STATUS node_awaited); a silent bus is one BUS_SILENT alarm (the per-node ones wait).
@@ -75,6 +80,8 @@ public:
                              int64_t apply_us) noexcept;
     // The operators' keys (SIGHUP: the new file's); the accepted seqs are kept.
     void set_keys(const command::KeySet& keys) noexcept { verifier_.set_keys(keys); }
+    // ALARM_COMMANDs the LCM edge received and dropped (its queue was full), for STATUS.
+    void set_commands_dropped(int64_t n) noexcept { commands_.dropped = n; }
     command::Verifier& verifier() noexcept { return verifier_; }
     // The journal (null: none): alarm changes, commands, events; its health feeds
     // JOURNAL_FAILED and STATUS.
@@ -126,9 +133,12 @@ private:
     void log_sync_mode(int64_t t, bool changed = true) noexcept;
     void node_inputs(int64_t t) noexcept;
     void emcy(const adapter::Reading& r, int64_t t) noexcept;
-    void apply_command(const command::Command& c, int64_t recv_us, int64_t apply_us) noexcept;
+    void apply_command(const command::Command& c, int64_t recv_us, int64_t apply_us, const command::Key& key) noexcept;
+    const char* refusal(const command::Command& c) const noexcept;
     void reject(command::Verdict v, const command::Command& c, size_t n, int64_t recv_us) noexcept;
-    bool journal_budget(int64_t recv_us) noexcept; // one more rejection may be journaled
+    void send_result(int8_t outcome, const char* text, const command::Key& key, int64_t t_us) noexcept;
+    bool journal_budget() noexcept;            // one more rejection may be journaled and logged
+    void flush_rejections(int64_t t) noexcept; // the summary of those that were not
 
     ModelPort& model_;
     publish::Sink& sink_;
@@ -153,11 +163,13 @@ private:
     journal::Port* journal_ = nullptr;
     command::Verifier verifier_;
     CommandCounts commands_;
+    Verdicts verdicts_;
+    char result_channel_[320] = "";
     bool legacy_ack_ = false;
-    int64_t shelve_max_us_ = 0;
+    int64_t shelve_max_us_ = 0, engineer_shelve_max_us_ = 0;
     alarm::SuppressionConfig suppression_;
     Debounce launch_recovery_;
-    int64_t budget_window_us_ = 0, budget_used_ = 0, budget_dropped_ = 0;
+    util::LogThrottle rejections_{10, 1000000}; // journaled and logged rejections: 10 a second
     bool first_frame_journaled_ = false;
     std::vector<std::pair<std::string, std::string>> start_events_;
 

@@ -11,6 +11,7 @@
 
 #include "dexmon/alarm/bank.hpp"
 #include "dexmon/can/frame_source.hpp"
+#include "dexmon/command/command.hpp"
 #include "dexmon/daemon/health.hpp"
 #include "dexmon/daemon/validity.hpp"
 #include "dexmon/dexterity/evaluator.hpp"
@@ -24,7 +25,8 @@ namespace dexmon::daemon {
 // Operator commands and legacy acks seen since start, for STATUS.
 struct CommandCounts {
     int64_t applied = 0, refused = 0;
-    std::array<int64_t, 6> rejected{}; // by command::Verdict (MALFORMED..REPLAYED)
+    std::array<int64_t, command::kVerdicts> rejected{}; // by command::Verdict (MALFORMED..SEQ_AHEAD)
+    int64_t dropped = 0;                                // by the LCM edge, its queue full
     int64_t legacy_applied = 0, legacy_ignored = 0;
 };
 

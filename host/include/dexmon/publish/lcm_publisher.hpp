@@ -1,6 +1,6 @@
 // LCM edge of dexmond: lcm_publish()es the core's messages on <prefix>JOINT_STATE / DEXTERITY /
-// STATUS / ALARM / ACTUATOR, inline or through its own thread; receives <prefix>ALARM_ACK and
-// ALARM_COMMAND.
+// STATUS / ALARM / ACTUATOR / ALARM_RESULT, inline or through its own thread; receives
+// <prefix>ALARM_ACK and ALARM_COMMAND.
 #pragma once
 #include <atomic>
 #include <cstdint>
@@ -69,14 +69,17 @@ public:
     // turn would be a noticeable share of a fast replay; an alarm must not wait behind a backlog).
     void flush();
     // Handle pending incoming messages (acks, commands) without blocking, on the caller's
-    // thread, every turn of its loop; returns how many acks and commands wait. (Here rather
-    // than on the LCM thread, which under load reaches LCM's notification late.)
+    // thread, every turn of its loop, until the queues are full or nothing more waits (what
+    // does not fit stays in LCM's and the kernel's buffers for the next call, and is neither
+    // lost nor counted); returns how many acks and commands wait. (Here rather than on the
+    // LCM thread, which under load reaches LCM's notification late.)
     int poll_incoming();
     // Pop the oldest received ack if it was received at or before not_after_us (a live
     // daemon still working off a backlog applies an ack where it falls in the bus time
     // line, not ahead of the frames before it); false when none is due.
     bool pop_ack(Ack& out, int64_t not_after_us);
-    // The same for <prefix>ALARM_COMMAND (16 waiting at most; more are dropped and counted).
+    // The same for <prefix>ALARM_COMMAND (64 waiting at most; more, received all the same in
+    // one LCM dispatch, are dropped and counted: commands_dropped, in STATUS).
     bool pop_command(RawCommand& out, int64_t not_after_us);
     const std::string& command_channel() const { return ch_cmd_; }
     int64_t commands_dropped() const { return cmd_dropped_; }
@@ -86,12 +89,13 @@ public:
     void status(const dexmon_monitor_status_t& m) override;
     void alarm(const dexmon_alarm_t& m) override;
     void actuator(const dexmon_actuator_health_t& m) override;
+    void result(const uint8_t* data, size_t n) override;
 
     // Times a message found the ring full and waited for the publisher's thread, count.
     int64_t ring_full_waits() const { return full_waits_; }
 
 private:
-    enum Tag : uint32_t { JOINT_STATE, DEXTERITY, STATUS, ALARM, ACTUATOR, kChannels };
+    enum Tag : uint32_t { JOINT_STATE, DEXTERITY, STATUS, ALARM, ACTUATOR, RESULT, kChannels };
     template <class M, class Enc> void queue(Tag tag, const M& m, Enc encode, int64_t trigger_rx_us);
     void* reserve(size_t size);
     void wake();
@@ -105,6 +109,7 @@ private:
     static void on_command_raw(const lcm_recv_buf_t* rbuf, const char* channel, void* user);
     void push_ack(const dexmon_alarm_ack_t& m, int64_t recv_us);
     bool may_log();
+    void flush_log(); // the summary of the lines held back, once their second is over
 
     static constexpr size_t kMaxMessage = 16384;
     util::SpscRing ring_{size_t(8) << 20};
@@ -127,7 +132,7 @@ private:
     static constexpr int kAcks = 32;     // the caller's thread only (poll_incoming, pop_ack)
     Ack acks_[kAcks];
     int ack_head_ = 0, ack_count_ = 0;
-    static constexpr int kCommands = 16; // the caller's thread only, like the acks
+    static constexpr int kCommands = 64; // the caller's thread only, like the acks
     RawCommand cmds_[kCommands];
     int cmd_head_ = 0, cmd_count_ = 0;
     int64_t cmd_dropped_ = 0;

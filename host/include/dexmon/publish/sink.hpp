@@ -25,6 +25,8 @@ public:
     virtual void status(const dexmon_monitor_status_t& m) = 0;
     virtual void alarm(const dexmon_alarm_t& m) = 0;
     virtual void actuator(const dexmon_actuator_health_t& m) = 0;
+    // An encoded, signed alarm_result_t (daemon/verdicts.hpp) for <prefix>ALARM_RESULT.
+    virtual void result(const uint8_t* data, size_t n) { (void)data, (void)n; }
 };
 
 // Latency samples (us) of the current status period: the most recent kCapacity are kept;
