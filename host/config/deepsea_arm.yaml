@@ -104,6 +104,9 @@ publish:
   dexterity_decimation: 1       # publish every Nth sample set
   status_period_s: 1.0
 
+live:                           # dexmond on a live bus
+  lag_bound_s: 0.5              # behind the bus by more than this: sets shed, MONITOR_LAGGING
+
 # ISA-18.2 alarms: raise when the value crosses the threshold for on_delay_s, clear when it
 # is back past threshold +- deadband for off_delay_s. Severity: info | warning | critical.
 # Optional per alarm: latching (false: back to normal it waits for a reset, an ack) and
@@ -198,6 +201,11 @@ alarms:
     severity: critical
     on_delay_s: 0.0
     off_delay_s: 0.5
+  MONITOR_LAGGING:              # dexmond behind the bus by more than live.lag_bound_s: it sheds whole
+    enabled: true               # sample sets until its socket is drained (STATUS lag_us, sets_shed)
+    severity: warning
+    on_delay_s: 0.0
+    off_delay_s: 2.0            # outlasts the throttle periods of a loaded PC (one alarm, no chatter)
 
 suppression:                    # ISA-18.2 suppressed by design: the plant states of suppressed_when
   launch_recovery_mpa: [0, 0.005]   # pressure band on deck and in the splash zone (0.5 m of water)

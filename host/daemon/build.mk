@@ -67,3 +67,7 @@ TEST_LIBS_test_estimate        := $(DAEMON_LIB)
 # The CANopen adapter on the example arm's DCFs (examples/canopen).
 TEST_LIBS_test_canopen_adapter := $(DAEMON_LIB) $(DAEMON_FW)
 $(call obj,tests/unit/test_canopen_adapter.cpp): CPPFLAGS += -DDEXMON_EXAMPLES_DIR='"$(abspath examples)"'
+# The core behind the bus: its lag in STATUS, whole sets shed, MONITOR_LAGGING, kernel drops
+# named in the causes (a fake model, like the rules').
+TEST_LIBS_test_monitor_lag     := $(TEST_LIBS_test_alarm_rules)
+TEST_LDLIBS_test_monitor_lag   := $(TEST_LDLIBS_test_alarm_rules)

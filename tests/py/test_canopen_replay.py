@@ -190,7 +190,7 @@ def raised(msgs, code):
     return out
 
 
-DRIVE_FAULT = 15  # alarm_t.CODE_DRIVE_FAULT (alarm/table.hpp kCodeDriveFault)
+DRIVE_FAULT = alarm_t.CODE_DRIVE_FAULT
 
 
 @pytest.mark.no_san

@@ -57,6 +57,7 @@ struct StatusRec {
     std::array<bool, 7> awaited{};     // node_awaited
     std::array<int64_t, 9> commands{}; // applied, refused, rejected (5), legacy applied, ignored
     int8_t journal_state = 0;
+    int64_t lag_us = 0, lag_max_us = 0, sets_shed = 0;
 };
 
 struct Recorder : publish::Sink {
@@ -97,6 +98,9 @@ struct Recorder : publish::Sink {
                       m.legacy_acks_applied,
                       m.legacy_acks_ignored};
         r.journal_state = m.journal_state;
+        r.lag_us = m.lag_us;
+        r.lag_max_us = m.lag_max_us;
+        r.sets_shed = m.sets_shed;
         statuses.push_back(r);
     }
     void alarm(const dexmon_alarm_t& m) override

@@ -49,6 +49,7 @@ alarm::AlarmsConfig shipped_alarms()
         {"NEAR_SINGULAR", {true, S::WARNING, 0.2, 1.0, {1.0e-3, 100, 0.1}}},
         {"OIL_VISCOSITY_DEVIATION", {true, S::WARNING, 10.0, 10.0, {0.25, 0.05, n}}},
         {"SEAL_FRICTION_HIGH", {true, S::WARNING, 10.0, 10.0, {1.5, 0.1, n}}},
+        {"MONITOR_LAGGING", {true, S::WARNING, 0.0, 2.0, {n, n, n}}},
     };
 }
 
@@ -145,7 +146,8 @@ std::vector<Case> cases()
                   E2E = DEXMON_ALARM_T_CODE_E2E_ERRORS, OFF = DEXMON_ALARM_T_CODE_CAN_BUS_OFF,
                   PASSIVE = DEXMON_ALARM_T_CODE_CAN_ERROR_PASSIVE, DEPTH = DEXMON_ALARM_T_CODE_DEPTH_RATING,
                   SING = DEXMON_ALARM_T_CODE_NEAR_SINGULAR, IFACE = DEXMON_ALARM_T_CODE_CAN_INTERFACE_DOWN,
-                  SILENT = DEXMON_ALARM_T_CODE_BUS_SILENT, JOURNAL = DEXMON_ALARM_T_CODE_JOURNAL_FAILED;
+                  SILENT = DEXMON_ALARM_T_CODE_BUS_SILENT, JOURNAL = DEXMON_ALARM_T_CODE_JOURNAL_FAILED,
+                  LAGGING = DEXMON_ALARM_T_CODE_MONITOR_LAGGING;
     auto healthy = [](Env& e) { e.model.healthy(); };
     // value rules run on each set's sample instant (its SYNC): the first set with the new
     // result is the next period's; on-delay 0.2 s, off-delay 1 s
@@ -216,6 +218,16 @@ std::vector<Case> cases()
         {"journal cannot write", JOURNAL, -1, 1, 1, [](Env& e) { e.journal.h = journal::Health::FAILED; },
          [](Env& e) { e.journal.h = journal::Health::OK; }, [](int64_t t) { return t; },
          [](int64_t, int64_t t) { return t; }},
+        // the source 0.6 s behind (bound 0.5 s) from the turn at t_bad, drained from t_good:
+        // the ticks at those times, off-delay 2 s
+        {"dexmond 0.6 s behind the bus", LAGGING, -1, 1, 3,
+         [](Env& e) {
+             can::SourceStats s;
+             s.lag_us = 600000;
+             e.core.set_source_stats(s);
+         },
+         [](Env& e) { e.core.set_source_stats(can::SourceStats{}); }, [](int64_t t) { return t; },
+         [](int64_t, int64_t t) { return t + 2000000; }},
     };
 }
 
@@ -338,7 +350,7 @@ void test_alarm_rules_each_row_active_and_back(void**)
         // (this arm speaks the dexmon protocol): tests/py/test_canopen_replay.py
         const int32_t code = alarm::table().rows[i].code;
         if (!covered[size_t(i)] && code != DEXMON_ALARM_T_CODE_OIL_VISCOSITY_DEVIATION &&
-            code != DEXMON_ALARM_T_CODE_SEAL_FRICTION_HIGH && code != alarm::kCodeDriveFault)
+            code != DEXMON_ALARM_T_CODE_SEAL_FRICTION_HIGH && code != DEXMON_ALARM_T_CODE_DRIVE_FAULT)
             fail_msg("row %s has no case", alarm::table().rows[i].name);
     }
 }

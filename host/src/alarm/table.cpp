@@ -73,6 +73,7 @@ double rule_journal_failed(const Inputs& in, int, const std::array<double, 2>&) 
 double rule_e2e(const Inputs& in, int, const std::array<double, 2>&) { return in.e2e_errors_per_s; }
 double rule_bus_off(const Inputs& in, int, const std::array<double, 2>&) { return state(in.bus_off); }
 double rule_error_passive(const Inputs& in, int, const std::array<double, 2>&) { return state(in.error_passive); }
+double rule_monitor_lagging(const Inputs& in, int, const std::array<double, 2>&) { return state(in.monitor_lagging); }
 double rule_interface_down(const Inputs& in, int, const std::array<double, 2>&) { return state(!in.interface_up); }
 
 Setting setting_near_singular(const AlarmConfig& c, int)
@@ -104,17 +105,17 @@ const Descriptor kRows[] = {
      setting_threshold, rule_torque_fraction},
      {DEXMON_ALARM_T_CODE_BUS_SILENT, "BUS_SILENT", "s", kSingle, Direction::HIGH, kOnTick, true,
       {{{"timeout_s", 0, kInf, true, nullptr, "no frame from any node this long"}}},
-      setting_timeout, rule_bus_silent},
+      setting_timeout, rule_bus_silent, nullptr, nullptr, false, true},
      {DEXMON_ALARM_T_CODE_SENSOR_STALE, "SENSOR_STALE", "1", kEachNode, Direction::HIGH, kOnTick, true,
       {},
-      setting_state, rule_input_stale, nullptr, "BUS_SILENT"},
+      setting_state, rule_input_stale, nullptr, "BUS_SILENT", false, true},
      {DEXMON_ALARM_T_CODE_NODE_LOST, "NODE_LOST", "1", kEachNode, Direction::HIGH, kOnTick, true,
       {},
-      setting_state, rule_node_lost, nullptr, "BUS_SILENT"},
+      setting_state, rule_node_lost, nullptr, "BUS_SILENT", false, true},
      {DEXMON_ALARM_T_CODE_E2E_ERRORS, "E2E_ERRORS", "1/s", kSingle, Direction::HIGH, kOnTick, true,
      {{{"threshold_per_s", 0, kInf, false, nullptr, "frames dropped or lost per second above"},
       {"deadband_per_s", 0, kInf, false, nullptr, "back below by"}}},
-     setting_threshold, rule_e2e},
+     setting_threshold, rule_e2e, nullptr, nullptr, false, true},
     {DEXMON_ALARM_T_CODE_CAN_BUS_OFF, "CAN_BUS_OFF", "1", kSingle, Direction::HIGH, kOnTick | kOnBusChange, true,
      {},
      setting_state, rule_bus_off},
@@ -144,9 +145,12 @@ const Descriptor kRows[] = {
      {DEXMON_ALARM_T_CODE_JOURNAL_FAILED, "JOURNAL_FAILED", "1", kSingle, Direction::HIGH, kOnTick, false,
       {},
       setting_state, rule_journal_failed, &kJournalFailed},
-     {kCodeDriveFault, "DRIVE_FAULT", "1", kEachJoint, Direction::HIGH, kOnSet, true,
+     {DEXMON_ALARM_T_CODE_DRIVE_FAULT, "DRIVE_FAULT", "1", kEachJoint, Direction::HIGH, kOnSet, true,
       {},
       setting_state, rule_drive_fault, nullptr, nullptr, true},
+     {DEXMON_ALARM_T_CODE_MONITOR_LAGGING, "MONITOR_LAGGING", "1", kSingle, Direction::HIGH, kOnTick, true,
+      {},
+      setting_state, rule_monitor_lagging},
 };
 // clang-format on
 

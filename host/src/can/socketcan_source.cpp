@@ -158,7 +158,9 @@ private:
         backlog_ = unsigned(n) == unsigned(max);
         if (!backlog_) drained_us_ = asked_us;
         last_rx_mono_us_ = mono_us();
-        return deliver(out, max);
+        const size_t k = deliver(out, max);
+        stats_.lag_us = backlog_ && asked_us > last_rx_us_ ? asked_us - last_rx_us_ : 0;
+        return k;
     }
 
     // The link is down: try to reopen it when its retry is due, else wait (at most the
@@ -190,6 +192,7 @@ private:
         if (pr > 0) return true;
         if (pr == 0) {
             backlog_ = false;
+            stats_.lag_us = 0;
             drained_us_ = wall_us(); // nothing queued at the end of the wait
             if (lost_why_) {
                 link_lost(lost_why_);
@@ -212,6 +215,7 @@ private:
         if (n >= 0) return n;
         const int e = errno;
         backlog_ = false;
+        stats_.lag_us = 0;
         drained_us_ = asked_us;
         if (e == EINTR) return 0;
         if (e == EAGAIN || e == EWOULDBLOCK) {

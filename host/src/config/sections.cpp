@@ -74,6 +74,19 @@ Section hydrodynamics()
              "Gauss-Legendre points per link of the drag integral")});
 }
 
+Section live()
+{
+    using L = LiveConfig;
+    Section s = section<&Config::live>(
+        "live", "dexmond on a live bus: how far behind it may fall",
+        {row("lag_bound_s", member<&L::lag_bound_s>(), {0, 60, true}, "s",
+             "behind the bus by more than this: whole sample sets are shed (one evaluated per 0.1 s) "
+             "and MONITOR_LAGGING is raised, until the socket is drained")
+             .opt()});
+    s.presence = Section::Presence::optional;
+    return s;
+}
+
 // oils.NAME: the table's shape, increasing pressures, a dry oil all zero, its density.
 void oil_rules(const Section&, const void* p, const Check& c)
 {
@@ -294,6 +307,7 @@ std::vector<Section> bus_sections()
     rec.rules = record_rules;
     rec.rules_doc = "split_mb > 0 needs rotate > 0";
     out.push_back(rec);
+    out.push_back(live());
     return out;
 }
 

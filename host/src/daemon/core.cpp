@@ -27,6 +27,7 @@ void Core::configure(const Config& cfg)
     msg_.set_oil(cfg.oil);
     health_.configure(cfg);
     alarms_.configure(cfg.alarms);
+    slot_drops_.assign(size_t(alarms_.size()), 0);
     msg_.set_alarm_settings(alarms_);
     legacy_ack_ = cfg.commands.legacy_ack;
     verifier_.set_window(std::llround(cfg.commands.window_s * 1e6));
@@ -34,6 +35,17 @@ void Core::configure(const Config& cfg)
     engineer_shelve_max_us_ = std::llround(cfg.commands.engineer_shelve_max_s * 1e6);
     suppression_ = cfg.suppression;
     launch_recovery_.hold_us = std::llround(cfg.suppression.launch_recovery_hold_s * 1e6);
+    lag_bound_us_ = std::llround(cfg.live.lag_bound_s * 1e6);
+}
+
+void Core::set_source_stats(const can::SourceStats& s) noexcept
+{
+    src_ = s;
+    if (s.lag_us > lag_max_us_) lag_max_us_ = s.lag_us;
+    if (s.lag_us > lag_bound_us_)
+        lagging_ = true;
+    else if (s.lag_us == 0)
+        lagging_ = false; // caught up: the socket was seen empty
 }
 
 void Core::reload(const Config& cfg)
@@ -176,6 +188,7 @@ void Core::process_set(const state::SampleSet& s, bool snapshot) noexcept
         ++sets_seen_;
         last_set_us_ = s.closed_us;
         log_sync_mode(s.closed_us);
+        if (shed(s)) return;
     }
     const double eval_us = evaluate(s);
     // a node is lost for a set when it was lost at the set's sample instant: a set completed
@@ -217,6 +230,18 @@ double Core::evaluate(const state::SampleSet& s) noexcept
     const double us = double(t1 - t0) * 1e-3;
     eval_times_.add(us);
     return us;
+}
+
+// While dexmond lags (set_source_stats), a set less than kShedKeepUs after the last one kept
+// is shed whole: counted, nothing evaluated or published for it.
+bool Core::shed(const state::SampleSet& s) noexcept
+{
+    if (lagging_ && s.t_us - last_kept_us_ < kShedKeepUs && s.t_us >= last_kept_us_) {
+        ++sets_shed_;
+        return true;
+    }
+    last_kept_us_ = s.t_us;
+    return false;
 }
 
 // A JOINT_MOTOR round that moved the estimate is published on ACTUATOR.
@@ -293,6 +318,8 @@ void Core::alarm_tick(int64_t t) noexcept
     // the interface state as of t (a tick may run late, after the source saw a change)
     inputs_.interface_up = t >= src_.interface_changed_us ? src_.interface_up : !src_.interface_up;
     inputs_.e2e_errors_per_s = e2e_.tick(bus_.e2e_errors());
+    inputs_.monitor_lagging = lagging_;
+    drops_.tick(t, src_.kernel_drops);
     alarms_.update(alarm::kOnTick, inputs_, t);
     log_sync_mode(t, false);
     flush_rejections(t);
@@ -310,7 +337,9 @@ int Core::ack(int32_t code, int32_t instance, int64_t now_us) noexcept
 
 void Core::alarm_changed(const alarm::Slot& s, int64_t t_us) noexcept
 {
-    const dexmon_alarm_t& m = msg_.alarm(s);
+    const size_t i = size_t(&s - &alarms_.slot(0));
+    if (i < slot_drops_.size()) slot_drops_[i] = drops_.recent(src_.kernel_drops);
+    const dexmon_alarm_t& m = msg_.alarm(s, i < slot_drops_.size() ? slot_drops_[i] : 0);
     char text[320];
     std::snprintf(text, sizeof text, "alarm %s [%s] %s", alarm::severity_name(s.m.params().severity),
                   alarm::state_name(s.m.state()), m.text);
@@ -336,6 +365,9 @@ void Core::publish_status(int64_t now_us) noexcept
         f.latency = &lat;
     }
     f.eval_time_p50_us = eval_times_.median();
+    f.lag_max_us = lag_max_us_;
+    f.sets_shed = sets_shed_;
+    lag_max_us_ = src_.lag_us; // the next period starts at the current lag
     f.commands = &commands_;
     if (journal_) {
         f.journal_state = int8_t(journal_->health());
@@ -345,7 +377,8 @@ void Core::publish_status(int64_t now_us) noexcept
     }
     sink_.status(msg_.status(f));
     for (int i = 0; i < alarms_.size(); ++i)
-        if (alarms_.slot(i).m.state() != alarm::State::NORMAL) sink_.alarm(msg_.alarm(alarms_.slot(i)));
+        if (alarms_.slot(i).m.state() != alarm::State::NORMAL)
+            sink_.alarm(msg_.alarm(alarms_.slot(i), slot_drops_[size_t(i)]));
 }
 
 } // namespace dexmon::daemon

@@ -1,6 +1,7 @@
 // dexmond's LCM messages from plain inputs (messages.hpp).
 #include "dexmon/daemon/messages.hpp"
 
+#include <cinttypes>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -201,6 +202,9 @@ const dexmon_monitor_status_t& Messages::status(const StatusFacts& f) noexcept
         st_.latency_max_us = f.latency->max_us;
     }
     st_.eval_time_p50_us = f.eval_time_p50_us;
+    st_.lag_us = f.source->lag_us;
+    st_.lag_max_us = f.lag_max_us;
+    st_.sets_shed = f.sets_shed;
     status_operations(f);
     return st_;
 }
@@ -275,7 +279,7 @@ void state_suffix(char* at, size_t room, const alarm::Slot& s)
 }
 } // namespace
 
-const dexmon_alarm_t& Messages::alarm(const alarm::Slot& s) noexcept
+const dexmon_alarm_t& Messages::alarm(const alarm::Slot& s, int64_t kernel_drops) noexcept
 {
     const alarm::Descriptor& row = *s.row;
     al_.utime = s.m.changed_us();
@@ -295,6 +299,12 @@ const dexmon_alarm_t& Messages::alarm(const alarm::Slot& s) noexcept
     al_.command_seq = s.command_seq;
     const int n = condition_text(text_, sizeof text_, s);
     if (n > 0 && size_t(n) < sizeof text_) state_suffix(text_ + n, sizeof text_ - size_t(n), s);
+    const size_t used = std::strlen(text_);
+    if (row.needs_frames && kernel_drops > 0 && used < sizeof text_)
+        std::snprintf(text_ + used, sizeof text_ - used,
+                      "; %" PRId64 " frames dropped by the kernel from dexmond's socket in the last 10 s: the lost "
+                      "frames may be dexmond's, not the bus's",
+                      kernel_drops);
     return al_;
 }
 

@@ -7,37 +7,35 @@ urdf: deepsea_arm.urdf          # relative to this file
 tool_link: tool                 # the URDF link whose origin is the tool point
 
 links:                          # doc/MODEL.md §2 (masses and inertias come from the URDF)
-  radius_m:  [0.080, 0.070, 0.065, 0.060, 0.055, 0.050]     # Morison cylinder radius, (0, 1]
-  volume_m3: [4.0e-3, 9.0e-3, 4.0e-3, 4.5e-3, 1.5e-3, 2.0e-3]   # displaced volume, [0, 1]
-  # mass_kg: [14, 18, 10, 11, 6, 6]  # optional override of the URDF masses (inertia scaled), (0, 1000]
+  radius_m:  [0.080, 0.070, 0.065, 0.060, 0.055, 0.050]     # Morison cylinder radius
+  volume_m3: [4.0e-3, 9.0e-3, 4.0e-3, 4.5e-3, 1.5e-3, 2.0e-3]   # displaced volume
+  # mass_kg: [14, 18, 10, 11, 6, 6]  # optional override of the URDF masses (inertia scaled)
 
-actuators:                      # doc/MODEL.md §5; ratio (0, 1e4], efficiency (0, 1], torque (0, 1000],
-                                # rated speed (0, 100], c_v [0, 10]
+actuators:                      # doc/MODEL.md §5
   ratio:                [160, 160, 160, 100, 100, 100]
   efficiency:           [0.75, 0.75, 0.75, 0.75, 0.75, 0.75]
   motor_peak_torque_nm: [3.0, 6.0, 4.0, 1.5, 1.5, 0.8]
   rated_speed_rad_s:    [0.37, 0.37, 0.37, 0.55, 0.55, 0.70]
   c_v_m3:               [0.12, 0.12, 0.12, 0.12, 0.12, 0.12]
-  torque_constant_nm_a: [0.30, 0.60, 0.40, 0.15, 0.15, 0.08]   # K_t (doc/MODEL.md §9): peak torque / 10 A, (0, 100]
-  no_load_factor: 1.15          # omega_0 = no_load_factor * ratio * rated_speed, [1, 10]
+  torque_constant_nm_a: [0.30, 0.60, 0.40, 0.15, 0.15, 0.08]   # K_t (doc/MODEL.md §9): peak torque / 10 A
+  no_load_factor: 1.15          # omega_0 = no_load_factor * ratio * rated_speed
 
 friction:
-  coulomb_nm: [5, 5, 5, 2, 2, 1]   # seal friction f_c, [0, 1e4]
+  coulomb_nm: [5, 5, 5, 2, 2, 1]   # seal friction f_c
 
 hydrodynamics:                  # doc/MODEL.md §3, paper Eq. 3
-  rho_w_kg_m3: 1025             # [0, 2000]
-  g_m_s2: 9.81                  # [0, 20]
-  c_r: 1.1                      # [0, 10]
-  c_m: 1.0                      # [0, 10]
-  quadrature_points: 8          # Gauss-Legendre points per link, an integer 1..16
+  rho_w_kg_m3: 1025
+  g_m_s2: 9.81
+  c_r: 1.1
+  c_m: 1.0
+  quadrature_points: 8          # Gauss-Legendre points per link
 
 payload:
-  mass_kg: 0                    # point mass at the tool frame, [0, 1000]; its volume_m3 [0, 1]
+  mass_kg: 0                    # a point mass at the tool frame, and its displaced volume
   volume_m3: 0
 
 oils:                           # doc/MODEL.md §4, paper Table 3 (valid at oil_temperature.t_ref_c);
-                                # density (0, 2000] (0 when dry), p_mpa increasing in [0, 1000],
-                                # nu_cst in (0, 1e7] (all 0: dry), beta_per_k [0, 1]
+                                # p_mpa increasing, nu_cst all > 0 or all 0 (dry, density 0)
   hydraulic_22:
     density_kg_m3: 870
     p_mpa:  [0, 45, 70, 110]
@@ -62,11 +60,11 @@ oils:                           # doc/MODEL.md §4, paper Table 3 (valid at oil_
 oil: hydraulic_22               # the oil in the arm
 
 oil_temperature:
-  t_ref_c: 2.0                  # [-40, 150]
+  t_ref_c: 2.0
   correction: false             # nu(p,T) = nu(p,T_ref) exp(-beta (T - T_ref))
 
 depth:
-  mpa_per_m: 0.01               # depth_m = p_mpa / mpa_per_m (the paper's convention), (0, 1]
+  mpa_per_m: 0.01               # depth_m = p_mpa / mpa_per_m (the paper's convention)
 
 speed_mode: limit               # limit: qd_ref = max(|qd|, qd_lim); measured: qd_ref = |qd|
 
@@ -75,33 +73,35 @@ speed_mode: limit               # limit: qd_ref = max(|qd|, qd_lim); measured: q
 # and the seal friction (host/include/dexmon/estimate/viscous.hpp).
 estimation:
   viscosity_source: table       # table | measured: the dexterity from the measured oil once steady
-  time_constant_s: 3.0          # memory, in seconds of motion (> 0)
-  min_speed_rad_s: 0.02         # a joint's samples count from this |qd| (> 0) ...
-  max_accel_rad_s2: 0.5         # ... up to this |qdd| (> 0)
-  min_samples: 100              # used samples before a joint is identified (>= 1)
-  min_joints: 2                 # identified joints before the pooled estimate is confident (1..6)
-  max_rel_se: 0.03              # the viscosity's relative standard error at most (> 0)
-  max_rel_se_friction: 0.15     # the seal friction's standard error at most, x coulomb_nm (> 0)
+  time_constant_s: 3.0          # memory, in seconds of motion
+  min_speed_rad_s: 0.02         # a joint's samples count from this |qd| ...
+  max_accel_rad_s2: 0.5         # ... up to this |qdd|
+  min_samples: 100              # used samples before a joint is identified
+  min_joints: 2                 # identified joints before the pooled estimate is confident
+  max_rel_se: 0.03              # the viscosity's relative standard error at most
+  max_rel_se_friction: 0.15     # the seal friction's standard error at most, x coulomb_nm
 
-encoders:                       # q_rad = sign * (encoder_rad - offset_rad); offset [-2 pi, 2 pi]
+encoders:                       # q_rad = sign * (encoder_rad - offset_rad)
   offset_rad: [0, 0, 0, 0, 0, 0]
   sign:       [1, 1, 1, 1, 1, 1]
 
 bus:                            # doc/PROTOCOL.md timing
-  sync_period_s: 0.002          # [1e-4, 1]
-  joint_stale_periods: 3        # (0, 1000]
-  pressure_stale_s: 0.1         # (0, 3600]
-  node_lost_s: 3.0              # (0, 3600]
-  partial_after_periods: 1.5    # (0, 1000]
+  sync_period_s: 0.002
+  joint_stale_periods: 3
+  pressure_stale_s: 0.1
+  node_lost_s: 3.0
+  partial_after_periods: 1.5
 
 publish:
   channel_prefix: DEXMON_
-  dexterity_decimation: 1       # publish every Nth sample set, an integer 1..1000000
-  status_period_s: 1.0          # (0, 3600]
+  dexterity_decimation: 1       # publish every Nth sample set
+  status_period_s: 1.0
+
+live:                           # dexmond on a live bus
+  lag_bound_s: 0.5              # behind the bus by more than this: sets shed, MONITOR_LAGGING
 
 # ISA-18.2 alarms: raise when the value crosses the threshold for on_delay_s, clear when it
-# is back past threshold +- deadband for off_delay_s (delays [0, 3600]; thresholds >= 0, as the
-# alarm table's rows say). Severity: info | warning | critical.
+# is back past threshold +- deadband for off_delay_s. Severity: info | warning | critical.
 # Optional per alarm: latching (false: back to normal it waits for a reset, an ack) and
 # suppressed_when (plant states in which it means nothing: motors_disabled, launch_recovery,
 # node_preoperational; see suppression below). A node's alarms wait for its first frame.
@@ -189,6 +189,11 @@ alarms:
     deadband_factor: 0.1
     on_delay_s: 10.0
     off_delay_s: 10.0
+  MONITOR_LAGGING:              # dexmond behind the bus by more than live.lag_bound_s: it sheds whole
+    enabled: true               # sample sets until its socket is drained (STATUS lag_us, sets_shed)
+    severity: warning
+    on_delay_s: 0.0
+    off_delay_s: 2.0            # outlasts the throttle periods of a loaded PC (one alarm, no chatter)
 
 suppression:                    # ISA-18.2 suppressed by design: the plant states of suppressed_when
   launch_recovery_mpa: [0, 0.005]   # pressure band on deck and in the splash zone (0.5 m of water)
@@ -206,3 +211,10 @@ commands:                       # operator commands on <prefix>ALARM_COMMAND (de
   window_s: 30                  # a command's time within +- this of dexmond's clock
   shelve_max_s: 28800           # the longest shelve (8 h)
   legacy_ack: false             # apply the unauthenticated <prefix>ALARM_ACK (anyone on the LAN)
+
+# Optional, absent here:
+# calibration: calibration.yaml  # a `dexmon calibrate` file: its c_v_m3, coulomb_nm, torque_constant_nm_a
+# record:                        # dexmond's own LCM log of everything it publishes
+#   path: dexmond.lcmlog         # relative to this file
+#   split_mb: 0                  # a new file once the current one exceeds this (MiB), 0: never
+#   rotate: 0                    # files kept, PATH.0 (newest) .. PATH.N-1 (needed by split_mb)

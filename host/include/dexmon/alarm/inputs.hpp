@@ -38,7 +38,8 @@ struct Inputs {
     bool bus_off = false, error_passive = false;
     bool interface_up = true;
     double e2e_errors_per_s = 0;
-    bool journal_failed = false; // the journal cannot be written (JOURNAL_FAILED)
+    bool journal_failed = false;  // the journal cannot be written (JOURNAL_FAILED)
+    bool monitor_lagging = false; // dexmond behind the bus past live.lag_bound_s, shedding sets (MONITOR_LAGGING)
 
     // Plant states for suppression by design (config.hpp SuppressWhen), per node slot (the
     // pressure node has no motor); unknown counts as false: never suppress on missing data.

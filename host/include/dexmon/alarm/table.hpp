@@ -44,7 +44,6 @@ static_assert(kEachJoint.n == kJoints && kEachNode.n == kInputNodes, "one instan
 inline constexpr Instances kTwoLevels{2, {{1, 2}}}; // 1 warning, 2 critical
 
 // Codes of alarm_t.lcm still to come (one constant there each).
-constexpr int32_t kCodeDriveFault = 15; // alarm_t.CODE_DRIVE_FAULT
 
 // A numeric field of the row's YAML section, its unit in its name: the value must lie in
 // [min, max] (min excluded when min_open) and, when `below` names another field of the
@@ -86,6 +85,9 @@ struct Descriptor {
     // one cause. That row comes earlier in the table (it is judged first on a shared clock).
     const char* first_out = nullptr;
     bool yaml_optional = false; // its section may be left out of the YAML (the alarm is then off)
+    // Judged from frames that must arrive: frames the kernel dropped from dexmond's socket
+    // may be the cause, and the ALARM text says how many it dropped in the last 10 s.
+    bool needs_frames = false;
     bool value_alarm() const { return keys[0].name != nullptr; } // text "v unit below t unit", else "active"
 };
 

@@ -43,6 +43,10 @@ struct SourceStats {
     int64_t read_errors = 0;          // a replay stopped before the end of its file (0 or 1), count
     int64_t timestamp_faults = 0;     // frames re-stamped by the clock guard (clock_guard.hpp), count
     int64_t clock_steps = 0;          // clock steps the clock guard bridged, count
+    // How far the reader is behind: at the last read that left frames queued (a full batch),
+    // the wall clock then less the newest rx stamp read; 0 once the queue is seen empty, and
+    // always 0 for a replay (its time is the log's). us.
+    int64_t lag_us = 0;
 };
 
 // Batch sizes: a live socket reads up to kLiveBatch frames a call (recvmmsg), a replay hands

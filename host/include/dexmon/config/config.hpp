@@ -77,6 +77,11 @@ struct PublishConfig {
     double status_period_s = 1.0;
 };
 
+// Optional section `live:`: dexmond on a live bus.
+struct LiveConfig {
+    double lag_bound_s = 0.5; // behind the bus by more than this: sets are shed, MONITOR_LAGGING
+};
+
 // Optional section `record:` (dexmond's own log of what it publishes, host/README.md).
 struct RecordConfig {
     std::string path;    // resolved: relative to the YAML's directory; "" = no section, no record
@@ -110,6 +115,7 @@ struct Config : ModelConfig {
     BusConfig bus;
     PublishConfig publish;
     RecordConfig record;
+    LiveConfig live;
     alarm::AlarmsConfig alarms;
     JournalConfig journal;
     CommandsConfig commands;

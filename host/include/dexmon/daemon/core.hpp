@@ -60,6 +60,7 @@ class Core final : private alarm::Listener {
 public:
     using MonoClockNs = int64_t (*)(); // timing of evaluate() only (eval_time_us); may be null
     static constexpr int64_t kSnapshotUs = 100000;
+    static constexpr int64_t kShedKeepUs = 100000;
 
     Core(const Config& cfg, ModelPort& model, publish::Sink& sink, LogPort& log, const std::string& source_name,
          publish::LatencyWindow* latency = nullptr, MonoClockNs clock = nullptr,
@@ -67,8 +68,13 @@ public:
 
     void on_frame(const can::Frame& f) noexcept;
     void advance(int64_t now_us) noexcept;
-    // Source counters for STATUS and CAN_INTERFACE_DOWN; call before advance().
-    void set_source_stats(const can::SourceStats& s) noexcept { src_ = s; }
+    // Source counters for STATUS and CAN_INTERFACE_DOWN, and the source's lag; call once a
+    // turn, before the turn's frames and advance(). From a turn whose lag is above
+    // live.lag_bound_s until a turn that finds the socket drained (lag 0), dexmond lags: of its
+    // sample sets one per kShedKeepUs of data time is evaluated and published, the others are
+    // shed whole (counted in STATUS sets_shed, no JOINT_STATE, DEXTERITY or per-set alarm
+    // update of their own), and MONITOR_LAGGING is active.
+    void set_source_stats(const can::SourceStats& s) noexcept;
     // Returns how many alarms changed state (no check of commands.legacy_ack: tests, tools).
     int ack(int32_t code, int32_t instance, int64_t now_us) noexcept;
     // An unauthenticated ALARM_ACK received at recv_us (wall clock), applied at now_us when
@@ -114,6 +120,8 @@ public:
     // source's clock guard overtaken: the kernel queued them late); each is used as if it
     // came at the core's time (it may miss the set it belonged to).
     int64_t late_frames() const noexcept { return late_frames_; }
+    bool lagging() const noexcept { return lagging_; }
+    int64_t sets_shed() const noexcept { return sets_shed_; }
     bool alarm_known(int32_t code, int32_t instance) const noexcept { return alarms_.find(code, instance) >= 0; }
     alarm::State alarm_state(int32_t code, int32_t instance) const noexcept;
     bool alarm_active(int32_t code, int32_t instance) const noexcept;
@@ -126,6 +134,7 @@ private:
     double evaluate(const state::SampleSet& s) noexcept; // returns the evaluation time, us
     void health(const state::SampleSet& s, const Validity& v) noexcept;
     bool dexterity_due(bool snapshot, bool valid) noexcept;
+    bool shed(const state::SampleSet& s) noexcept;
     void set_inputs(const state::SampleSet& s, const Validity& v) noexcept;
     void alarm_tick(int64_t t) noexcept;
     void bus_inputs() noexcept;
@@ -155,6 +164,8 @@ private:
     alarm::Inputs inputs_;
     E2ERate e2e_;
     EvalTimes eval_times_;
+    DropWindow drops_;
+    std::vector<int64_t> slot_drops_; // per alarm slot: the kernel's recent drops at its last change
     Messages msg_;
     ActuatorHealth health_;
     ViscosityFacts visc_;
@@ -178,6 +189,8 @@ private:
     int decimation_ = 1;
     int64_t sets_seen_ = 0, evaluations_ = 0, late_frames_ = 0;
     int64_t last_set_us_ = 0, last_snapshot_us_ = 0;
+    int64_t lag_bound_us_ = 500000, lag_max_us_ = 0, sets_shed_ = 0, last_kept_us_ = 0;
+    bool lagging_ = false;
     bool last_pub_valid_ = false, have_pub_ = false;
     bool sync_logged_ = false, sync_state_ = false;
     util::LogThrottle mode_log_{1, 1000000}; // grouping-mode lines: one a second of data time

@@ -39,6 +39,8 @@ struct StatusFacts {
     int64_t evaluations = 0;
     const publish::LatencyWindow::Figures* latency = nullptr; // null: not measured (replay)
     double eval_time_p50_us = 0;
+    int64_t lag_max_us = 0; // the source's largest lag since the previous STATUS (its current: source)
+    int64_t sets_shed = 0;
     const CommandCounts* commands = nullptr;
     int8_t journal_state = 0; // journal::Health
     const char* journal_error = "";
@@ -76,8 +78,10 @@ public:
     // single-instance alarm; then
     // for LATCHED "; latched: an ack resets it", SHELVED "; shelved until 2025-12-06 10:00:00
     // UTC by alice", SUPPRESSED "; suppressed by design", OUT_OF_SERVICE "; out of service
-    // (alice)".
-    const dexmon_alarm_t& alarm(const alarm::Slot& s) noexcept;
+    // (alice)"; for a row that needs frames (Descriptor::needs_frames) after kernel drops, then
+    // "; 1234 frames dropped by the kernel from dexmond's socket in the last 10 s: the lost
+    // frames may be dexmond's, not the bus's".
+    const dexmon_alarm_t& alarm(const alarm::Slot& s, int64_t kernel_drops = 0) noexcept;
 
     const dexmon_joint_state_t& last_joint_state() const noexcept { return js_; }
     const dexmon_dexterity_t& last_dexterity() const noexcept { return dex_; }
@@ -104,7 +108,7 @@ private:
     char journal_error_[256] = {};
     char oil_[64] = {};
     char source_[256] = {};
-    char text_[256] = {};
+    char text_[384] = {};
 };
 
 } // namespace dexmon::daemon

@@ -32,6 +32,30 @@ private:
     int64_t ticks_ = 0;
 };
 
+// The kernel's drops of the last 10 to 11 s of data time: the cumulative count sampled at
+// the first tick of each second.
+class DropWindow {
+public:
+    void tick(int64_t t_us, int64_t cumulative) noexcept
+    {
+        const int64_t sec = t_us / 1000000;
+        if (n_ > 0 && sec == sec_) return;
+        sec_ = sec;
+        ring_[size_t(n_ % int64_t(ring_.size()))] = cumulative;
+        ++n_;
+    }
+    int64_t recent(int64_t cumulative) const noexcept
+    {
+        if (n_ == 0) return cumulative;
+        const int64_t n = int64_t(ring_.size());
+        return cumulative - ring_[size_t(n_ >= n ? n_ % n : 0)];
+    }
+
+private:
+    std::array<int64_t, 10> ring_{};
+    int64_t n_ = 0, sec_ = 0;
+};
+
 // The last 128 evaluation times of the period; median() ends the period and keeps the last
 // median when the period had none.
 class EvalTimes {
