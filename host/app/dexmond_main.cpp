@@ -1,6 +1,9 @@
 // dexmond: live dynamic dexterity of the deep-sea arm from its CAN bus (or a candump log),
 // published on LCM with ISA-18.2 alarms. The I/O edge around daemon::Core.
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <time.h>
@@ -189,9 +192,9 @@ void install_signals()
     signal(SIGPIPE, SIG_IGN);
 }
 
-std::unique_ptr<dexmon::can::FrameSource> open_source(const Args& args)
+std::unique_ptr<dexmon::can::FrameSource> open_source(const Args& args, const dexmon::Config& cfg)
 {
-    if (!args.iface.empty()) return dexmon::can::open_socketcan(args.iface);
+    if (!args.iface.empty()) return dexmon::can::open_socketcan(args.iface, cfg.live.rcvbuf_mb);
     dexmon::can::ReplayOptions opt;
     opt.fast = args.fast;
     opt.speed = args.speed;
@@ -209,7 +212,7 @@ public:
         try {
             cfg_ = load(args_);
             model_ = dexmon::load_arm_model(cfg_.urdf_path, cfg_);
-            src_ = open_source(args_);
+            src_ = open_source(args_, cfg_);
         } catch (const std::exception& e) {
             throw StartError{e.what(), 2};
         }
@@ -227,6 +230,7 @@ public:
         } catch (const std::exception& e) {
             throw StartError{e.what(), 2};
         }
+        if (live_) live_path(cfg_.live);
         std::fprintf(stderr, "dexmond: started: dexmond %s, source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
                      DEXMON_VERSION, src_->name().c_str(), args_.config.c_str(), cfg_.oil.c_str(),
                      args_.lcm_url.empty() ? "(default)" : args_.lcm_url.c_str(), cfg_.publish.channel_prefix.c_str(),
@@ -291,6 +295,27 @@ public:
     }
 
 private:
+    // The live options (live.realtime_priority, live.mlockall), once the helper threads run at
+    // the default priority: the main thread (it reads the bus) under SCHED_FIFO, every page of
+    // dexmond locked. Without the privilege each is one stderr line, and dexmond runs on.
+    static void live_path(const dexmon::LiveConfig& l)
+    {
+        if (l.realtime_priority > 0) {
+            sched_param p{};
+            p.sched_priority = l.realtime_priority;
+            const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+            std::fprintf(stderr, "dexmond: live.realtime_priority: SCHED_FIFO %d%s%s%s\n", l.realtime_priority,
+                         e ? " refused: " : "", e ? std::strerror(e) : "",
+                         e ? " (needs CAP_SYS_NICE or LimitRTPRIO, and no RestrictRealtime=yes)" : "");
+        }
+        if (l.mlockall) {
+            const bool ok = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+            std::fprintf(stderr, "dexmond: live.mlockall: %s%s%s\n",
+                         ok ? "memory locked" : "refused: ", ok ? "" : std::strerror(errno),
+                         ok ? "" : " (needs CAP_IPC_LOCK or LimitMEMLOCK=infinity)");
+        }
+    }
+
     // Latency from kernel rx timestamps means something only on a live bus.
     dexmon::publish::LatencyWindow* latency() { return live_ ? &latency_ : nullptr; }
 

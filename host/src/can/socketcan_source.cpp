@@ -46,12 +46,12 @@ void read_clocks(int64_t& rt, int64_t& mono)
 }
 
 constexpr unsigned kBatch = kLiveBatch;
-constexpr int kRcvBuf = 8 << 20;
 constexpr int64_t kBackoffMinUs = 100000, kBackoffMaxUs = 1000000, kGuardUs = 1000;
 
 class SocketCanSource final : public FrameSource {
 public:
-    explicit SocketCanSource(const std::string& iface) : iface_(iface), name_("socketcan:" + iface)
+    SocketCanSource(const std::string& iface, int rcvbuf_bytes)
+        : iface_(iface), name_("socketcan:" + iface), rcvbuf_(rcvbuf_bytes)
     {
         for (unsigned i = 0; i < kBatch; ++i) {
             iov_[i].iov_base = &frames_[i];
@@ -294,7 +294,7 @@ private:
             flt[i].can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
         }
         can_err_mask_t err = CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED;
-        int off = 0, on = 1, rcv = kRcvBuf;
+        int off = 0, on = 1, rcv = rcvbuf_;
         bool ok = setopt(SOL_CAN_RAW, CAN_RAW_FILTER, flt, sizeof flt, "CAN_RAW_FILTER") &&
                   setopt(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err, sizeof err, "CAN_RAW_ERR_FILTER") &&
                   setopt(SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &off, sizeof off, "CAN_RAW_RECV_OWN_MSGS") &&
@@ -303,6 +303,7 @@ private:
                   setopt(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on, "SO_RXQ_OVFL");
         if (ok && !setopt(SOL_SOCKET, SO_RCVBUFFORCE, &rcv, sizeof rcv, "SO_RCVBUFFORCE", true))
             setopt(SOL_SOCKET, SO_RCVBUF, &rcv, sizeof rcv, "SO_RCVBUF");
+        if (ok && first) report_rcvbuf();
         sockaddr_can addr{};
         addr.can_family = AF_CAN;
         addr.can_ifindex = int(idx);
@@ -329,6 +330,18 @@ private:
             std::fprintf(stderr, "dexmond: %s: listening (listen-only, %d ids filtered)\n", iface_.c_str(),
                          DXM_NUM_IDS);
         return true;
+    }
+
+    // The kernel keeps twice the size asked for (its bookkeeping); less means rmem_max capped it.
+    void report_rcvbuf()
+    {
+        int got = 0;
+        socklen_t len = sizeof got;
+        if (getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &got, &len) != 0 || got / 2 >= rcvbuf_) return;
+        std::fprintf(stderr,
+                     "dexmond: %s: receive buffer %d KiB of the %d KiB asked (live.rcvbuf_mb): raise "
+                     "net.core.rmem_max or give dexmond CAP_NET_ADMIN (host/README.md \"Live options\")\n",
+                     iface_.c_str(), got / 2 / 1024, rcvbuf_ / 1024);
     }
 
     bool link_up()
@@ -384,6 +397,7 @@ private:
     }
 
     std::string iface_, name_;
+    int rcvbuf_; // SO_RCVBUF(FORCE) asked for, bytes
     int fd_ = -1;
     SourceStats stats_;
     int64_t drops_base_ = 0;
@@ -406,12 +420,12 @@ private:
 
 } // namespace
 
-std::unique_ptr<FrameSource> open_socketcan(const std::string& iface)
+std::unique_ptr<FrameSource> open_socketcan(const std::string& iface, double rcvbuf_mb)
 {
     if (iface.empty() || iface.size() >= IFNAMSIZ)
         throw std::invalid_argument("--iface: '" + iface + "' is not an interface name (1.." +
                                     std::to_string(IFNAMSIZ - 1) + " characters)");
-    return std::make_unique<SocketCanSource>(iface);
+    return std::make_unique<SocketCanSource>(iface, int(rcvbuf_mb * 1048576));
 }
 
 } // namespace dexmon::can

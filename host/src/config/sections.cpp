@@ -78,10 +78,19 @@ Section live()
 {
     using L = LiveConfig;
     Section s = section<&Config::live>(
-        "live", "dexmond on a live bus: how far behind it may fall",
+        "live", "dexmond on a live bus: how far behind it may fall, its socket, its scheduling",
         {row("lag_bound_s", member<&L::lag_bound_s>(), {0, 60, true}, "s",
              "behind the bus by more than this: whole sample sets are shed (one evaluated per 0.1 s) "
              "and MONITOR_LAGGING is raised, until the socket is drained")
+             .opt(),
+         row("rcvbuf_mb", member<&L::rcvbuf_mb>(), {0.0625, 1024}, "MiB",
+             "the CAN socket's receive buffer (beyond net.core.rmem_max only with CAP_NET_ADMIN)")
+             .opt(),
+         row("realtime_priority", member<&L::realtime_priority>(), {0, 99}, "",
+             "SCHED_FIFO priority of the main thread (needs CAP_SYS_NICE), 0: the default scheduler")
+             .opt(),
+         config::flag("mlockall", member<&L::mlockall>(),
+                      "lock dexmond's memory (needs CAP_IPC_LOCK or LimitMEMLOCK=infinity)")
              .opt()});
     s.presence = Section::Presence::optional;
     return s;

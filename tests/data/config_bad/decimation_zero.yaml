@@ -97,8 +97,11 @@ publish:
   dexterity_decimation: 0       # publish every Nth sample set  # BAD
   status_period_s: 1.0
 
-live:                           # dexmond on a live bus
+live:                           # dexmond on a live bus (host/README.md "Live options")
   lag_bound_s: 0.5              # behind the bus by more than this: sets shed, MONITOR_LAGGING
+  rcvbuf_mb: 8                  # CAN socket receive buffer (above net.core.rmem_max: CAP_NET_ADMIN)
+  realtime_priority: 0          # SCHED_FIFO priority 1..99 of the main thread (CAP_SYS_NICE); 0: off
+  mlockall: false               # lock dexmond's memory (CAP_IPC_LOCK or LimitMEMLOCK=infinity)
 
 # ISA-18.2 alarms: raise when the value crosses the threshold for on_delay_s, clear when it
 # is back past threshold +- deadband for off_delay_s. Severity: info | warning | critical.

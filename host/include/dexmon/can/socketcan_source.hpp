@@ -15,7 +15,8 @@ namespace dexmon::can {
 //   CAN_RAW_ERR_FILTER   CAN_ERR_BUSOFF | CAN_ERR_CRTL (error-warning/passive, controller
 //                        overflow) | CAN_ERR_RESTARTED
 //   CAN_RAW_RECV_OWN_MSGS 0, CAN_RAW_LOOPBACK 0 (it never sends; nothing of ours to see)
-//   SO_RCVBUFFORCE 8 MiB (needs CAP_NET_ADMIN), else SO_RCVBUF 8 MiB (capped by rmem_max)
+//   SO_RCVBUFFORCE rcvbuf_mb (needs CAP_NET_ADMIN), else SO_RCVBUF rcvbuf_mb (capped by
+//                        net.core.rmem_max; a smaller buffer than asked: one stderr line)
 //   SO_TIMESTAMPNS 1     kernel rx time (CLOCK_REALTIME, ns) in each message's cmsg
 //   SO_RXQ_OVFL 1        the socket's cumulative drop counter in each message's cmsg
 //   bind to the interface; the interface must be IFF_UP.
@@ -33,6 +34,6 @@ namespace dexmon::can {
 // the newest rx time read; otherwise the wall time the socket was last seen empty (a poll
 // timeout or a short batch), minus 1 ms for the kernel's stamp-to-queue gap. With the link
 // down it is the wall clock minus 1 ms, so inputs go stale.
-std::unique_ptr<FrameSource> open_socketcan(const std::string& iface);
+std::unique_ptr<FrameSource> open_socketcan(const std::string& iface, double rcvbuf_mb = 8);
 
 } // namespace dexmon::can

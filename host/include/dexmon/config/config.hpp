@@ -77,9 +77,13 @@ struct PublishConfig {
     double status_period_s = 1.0;
 };
 
-// Optional section `live:`: dexmond on a live bus.
+// Optional section `live:`: dexmond on a live bus (host/README.md "Live options"). The
+// settings other than lag_bound_s apply at start (a SIGHUP keeps the running ones).
 struct LiveConfig {
-    double lag_bound_s = 0.5; // behind the bus by more than this: sets are shed, MONITOR_LAGGING
+    double lag_bound_s = 0.5;  // behind the bus by more than this: sets are shed, MONITOR_LAGGING
+    double rcvbuf_mb = 8;      // the CAN socket's receive buffer, MiB (SO_RCVBUFFORCE, else SO_RCVBUF)
+    int realtime_priority = 0; // SCHED_FIFO priority of the main thread, 1..99; 0: the default scheduler
+    bool mlockall = false;     // lock every page of dexmond in memory (mlockall MCL_CURRENT | MCL_FUTURE)
 };
 
 // Optional section `record:` (dexmond's own log of what it publishes, host/README.md).
