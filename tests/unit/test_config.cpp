@@ -78,7 +78,7 @@ void test_config_shipped_defaults(void**)
     assert_true(depth.value[0] == 110 && depth.severity == alarm::Severity::CRITICAL);
     assert_true(c.alarms.at("NEAR_SINGULAR").value[1] == 100); // condition_max
     assert_true(std::isnan(c.alarms.at("SENSOR_STALE").value[0]));
-    assert_int_equal(c.alarms.size(), 13); // every section of the YAML; CAN_INTERFACE_DOWN, JOURNAL_FAILED are not
+    assert_int_equal(c.alarms.size(), 14); // every section of the YAML; CAN_INTERFACE_DOWN, JOURNAL_FAILED are not
     assert_true(c.alarms.at("MONITOR_LAGGING").off_delay_s == 2.0 && c.live.lag_bound_s == 0.5);
     assert_true(c.live.rcvbuf_mb == 8 && c.live.realtime_priority == 0 && !c.live.mlockall);
     assert_true(c.alarms.at("BUS_SILENT").value[0] == 0.1 && c.alarms.at("SENSOR_STALE").on_delay_s == 0.3);

@@ -86,11 +86,19 @@ encoders:                       # q_rad = sign * (encoder_rad - offset_rad)
   sign:       [1, 1, 1, 1, 1, 1]
 
 bus:                            # doc/PROTOCOL.md timing
+  protocol: dexmon              # dexmon | canopen (bus.canopen: the nodes' DCFs) | dbc
   sync_period_s: 0.002
   joint_stale_periods: 3
   pressure_stale_s: 0.1
   node_lost_s: 3.0
   partial_after_periods: 1.5
+  # canopen:                    # bus.protocol canopen: the nodes' DCF (or EDS) files
+  #   joints:                   # by name, each with the joint it drives (ros2_canopen's bus.yml)
+  #     joint_1: {file: ../../examples/canopen/deepsea_drive_j1.dcf, joint: 1}
+  #     ...                     # node_id: the DCF's NodeID unless given; heartbeat_timeout_s:
+  #   pressure: {file: ../../examples/canopen/pressure_device.eds, node_id: 16}   # bus.node_lost_s unless given
+  # dbc: ../../examples/dbc/vendor_arm.dbc             # bus.protocol dbc: the vendor's DBC
+  # signal_map: ../../examples/dbc/vendor_arm_map.yaml # and which of its signals is which input
 
 publish:
   channel_prefix: DEXMON_
@@ -192,6 +200,11 @@ alarms:
     deadband_factor: 0.1
     on_delay_s: 10.0
     off_delay_s: 10.0
+  DRIVE_FAULT:                  # a joint's CiA 402 drive reports FAULT (bus.protocol canopen)
+    enabled: true
+    severity: critical
+    on_delay_s: 0.0
+    off_delay_s: 0.5
   MONITOR_LAGGING:              # dexmond behind the bus by more than live.lag_bound_s: it sheds whole
     enabled: true               # sample sets until its socket is drained (STATUS lag_us, sets_shed)
     severity: warning
@@ -210,12 +223,14 @@ journal:                        # SQLite (WAL): every alarm change, command, loa
   synchronous: normal           # normal: survives a crash of dexmond; full: also a power cut
 
 commands:                       # operator commands on <prefix>ALARM_COMMAND (dexmon alarm ...)
-  keys_file: ""                 # "OPERATOR HEXKEY" lines, only dexmond's user may read it
+  keys_file: ""                 # "OPERATOR HEXKEY [ROLE]" lines, only dexmond's user may read it
   window_s: 30                  # a command's time within +- this of dexmond's clock
-  shelve_max_s: 28800           # the longest shelve (8 h)
+  shelve_max_s: 28800           # the longest shelve of a key of role operator (8 h)
+  engineer_shelve_max_s: 604800 # the longest shelve of a key of role engineer (7 d)
   legacy_ack: false             # apply the unauthenticated <prefix>ALARM_ACK (anyone on the LAN)
 
 # Optional, absent here:
+# commands.arm_id: arm7          # the arm named in signed commands (absent: this machine's /etc/machine-id)
 # calibration: calibration.yaml  # a `dexmon calibrate` file: its c_v_m3, coulomb_nm, torque_constant_nm_a
 # record:                        # dexmond's own LCM log of everything it publishes
 #   path: dexmond.lcmlog         # relative to this file
