@@ -1,5 +1,5 @@
-"""Crash safety of dexmond's alarm journal: a loop of kill -9 at random moments while dexmond
-replays a recording whose alarms change every second (made here by dexmon-sim: pressure stepping
+"""Crash safety of dexmond's alarm journal: a loop of kill -9 at random points of its progress
+while dexmond replays a recording whose alarms change every second (made here by dexmon-sim: pressure stepping
 across DEPTH_RATING's threshold, nodes falling silent), each restart on the same journal.
 
 After every kill the journal passes PRAGMA integrity_check; at the end, every ALARM change dexmond
@@ -56,9 +56,15 @@ def config(path, prefix, journal):
 
 
 def journal_state(path):
-    con = sqlite3.connect(path)
+    """(integrity_check, {(code, instance): (seq, state)}); a kill before dexmond made the file
+    or wrote its schema leaves no state (read-only: the test creates nothing)."""
+    if not os.path.exists(path):
+        return "ok", {}
+    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     try:
         ok = con.execute("PRAGMA integrity_check").fetchone()[0]
+        if not con.execute("SELECT 1 FROM sqlite_master WHERE name = 'alarm_state'").fetchone():
+            return ok, {}
         st = {(c, i): (seq, s) for c, i, seq, s in con.execute("SELECT code, instance, seq, state FROM alarm_state")}
         return ok, st
     finally:
@@ -104,16 +110,23 @@ class Recorder(threading.Thread):
                 self.others[run] = self.others.get(run, 0) + 1
 
 
-def run_loop(tmp, url, log, journal):
+def run_loop(tmp, url, log, journal, rec):
+    """Each run killed at a random point of its progress, not of the wall clock: one in eight at
+    once (before it may have written anything), the others once the recorder has seen a random
+    number of its messages (1 .. the replay's ~6100), or at its end; so what a run got done
+    before its kill does not depend on the machine's load."""
     rng = random.Random(16)
     after_kill = []
     for i in range(KILLS):
         cfg = os.path.join(tmp, "run.yaml")
         config(cfg, f"K{i}_", journal)
+        target = 0 if rng.random() < 0.125 else rng.randint(1, 6000)
         with open(os.path.join(tmp, "dexmond.err"), "w") as err:
             p = subprocess.Popen([DEXMOND, "--replay", log, "--speed", str(SPEED), "--exit-at-end", "--config", cfg,
                                   "--lcm-url", url], stderr=err, cwd=ROOT)
-            time.sleep(rng.uniform(0.02, 0.7))
+            end = time.monotonic() + 120
+            while target and rec.others.get(i, 0) < target and p.poll() is None and time.monotonic() < end:
+                time.sleep(0.002)
             os.kill(p.pid, signal.SIGKILL)
             p.wait()
         after_kill.append(journal_state(journal))
@@ -133,7 +146,7 @@ def test_journal_crash_kill9_loop(tmp_path):
     rec = Recorder(port)
     rec.start()
     try:
-        after_kill = run_loop(str(tmp_path), url, log, journal)
+        after_kill = run_loop(str(tmp_path), url, log, journal, rec)
         time.sleep(1.0)  # the last datagrams are read
     finally:
         rec.stop = True
