@@ -271,19 +271,22 @@ public:
     {
         core_->set_source_stats(src_->stats());
         const int64_t end = replay_done() ? core_->now_us() : src_->now_us();
-        // the reason is made first: nothing allocates between the last frame and the final
-        // STATUS, which the publisher's thread may send a little later
-        const std::string how = g_stop ? std::string("by ") + strsignal(int(g_stop)) : "at the end of the replay";
+        // the reason in a buffer: nothing allocates between the last frame and the final STATUS
+        // (the publisher's thread may send it a little later)
+        char how_text[96];
+        std::snprintf(how_text, sizeof how_text, "%s%s", g_stop ? "by " : "at the end of the replay",
+                      g_stop ? strsignal(int(g_stop)) : "");
+        const char* how = how_text;
         core_->advance(end);
         core_->publish_status(end);
-        ops_->stop(end, how.c_str());
+        ops_->stop(end, how);
         const auto& st = src_->stats();
         std::fprintf(stderr,
                      "dexmond: stopped %s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64 " partial), %" PRId64
                      " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, %" PRId64
                      " late frames, %" PRId64 " waits for LCM, %" PRId64 " timestamp faults, %" PRId64
                      " clock steps, final STATUS published\n",
-                     how.c_str(), st.frames_read, core_->assembler().sets(), core_->assembler().partial_sets(),
+                     how, st.frames_read, core_->assembler().sets(), core_->assembler().partial_sets(),
                      core_->evaluations(), st.malformed_lines, st.kernel_drops, core_->late_frames(),
                      pub_->ring_full_waits(), st.timestamp_faults, st.clock_steps);
         if (st.read_errors) { // a batch user must not take a replay cut short for a finished one
