@@ -81,7 +81,8 @@ void assemble(state::SampleAssembler& a, const can::Frame& f, const Decoded& d)
         case Reading::JOINT: closed = a.on_joint(r, f.rx_us, set); break;
         case Reading::MOTOR: a.on_motor(r, f.rx_us); break;
         case Reading::PRESSURE: a.on_pressure(r, f.rx_us); break;
-        case Reading::NMT: break;
+        case Reading::NMT:
+        case Reading::EMCY: break;
         }
         if (closed) print_set(set);
     }
