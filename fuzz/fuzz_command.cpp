@@ -5,6 +5,7 @@
 #include <openssl/core_names.h>
 #include <openssl/evp.h>
 
+#include <cctype>
 #include <cstring>
 
 #include "dexmon/command/command.hpp"
@@ -17,13 +18,15 @@ namespace {
 
 const char kChannel[] = "FUZZ_ALARM_COMMAND";
 
-// The two strings as declared in the raw bytes (the harness's own reading of the layout:
-// fingerprint, utime, seq, operator_id, action, code, instance, duration_us, comment, mac).
+// The three strings as declared in the raw bytes (the harness's own reading of the layout:
+// fingerprint, utime, seq, operator_id, arm_id, action, code, instance, duration_us, comment,
+// mac).
 struct Raw {
-    bool fit = false;        // both lengths >= 1 and within the input
+    bool fit = false;        // every length >= 1 and within the input
     bool terminated = false; // each string's last byte is NUL
     bool inner_nul = false;  // a NUL before a string's last byte
-    uint32_t len[2] = {0, 0};
+    uint32_t len[3] = {0, 0, 0};
+    size_t at[3] = {0, 0, 0}; // where each string's bytes start
     size_t action_at = 0;
 };
 
@@ -32,22 +35,40 @@ Raw raw(const uint8_t* p, size_t n)
     Raw r;
     size_t at = 24;
     r.terminated = true;
-    for (int s = 0; s < 2; ++s) {
+    for (int s = 0; s < 3; ++s) {
         if (n < at + 4) return r;
         const uint32_t len = uint32_t(p[at]) << 24 | uint32_t(p[at + 1]) << 16 | uint32_t(p[at + 2]) << 8 | p[at + 3];
         at += 4;
         if (len < 1 || len > n - at) return r;
         r.len[s] = len;
+        r.at[s] = at;
         r.terminated &= p[at + len - 1] == 0;
         r.inner_nul |= std::memchr(p + at, 0, len - 1) != nullptr;
         at += len;
-        if (s == 0) {
+        if (s == 1) {
             r.action_at = at;
             at += 1 + 4 + 4 + 8;
         }
     }
     r.fit = true;
     return r;
+}
+
+// The identifiers' characters as command.hpp documents them: operator_id 1..31 of
+// A-Z a-z 0-9 _ . @ -, arm_id 1..63 printable ASCII without space.
+bool operator_chars(const uint8_t* s, uint32_t len)
+{
+    if (len < 2) return false;
+    for (uint32_t i = 0; i + 1 < len; ++i)
+        if (!std::isalnum(s[i]) && !std::strchr("_.@-", s[i])) return false;
+    return true;
+}
+bool arm_chars(const uint8_t* s, uint32_t len)
+{
+    if (len < 2) return false;
+    for (uint32_t i = 0; i + 1 < len; ++i)
+        if (s[i] < 0x21 || s[i] > 0x7e) return false;
+    return true;
 }
 
 // lcm-gen's decoder runs only where it is safe (fuzz findings 3, 4: it mallocs a declared length
@@ -61,14 +82,15 @@ void check_against_lcm_gen(const uint8_t* data, size_t n, bool ours, const Comma
     }
     dexmon_alarm_command_t m{};
     const int used = dexmon_alarm_command_t_decode(data, 0, int(n), &m);
-    const bool strict = used == int(n) && !r.inner_nul && r.len[0] <= kMaxOperator && r.len[1] <= kMaxComment &&
-                        data[r.action_at] >= 1 && data[r.action_at] <= 5;
+    const bool strict = used == int(n) && !r.inner_nul && r.len[0] <= kMaxOperator && r.len[1] <= kMaxArm &&
+                        r.len[2] <= kMaxComment && data[r.action_at] >= 1 && data[r.action_at] <= 5 &&
+                        operator_chars(data + r.at[0], r.len[0]) && arm_chars(data + r.at[1], r.len[1]);
     FUZZ_CHECK(ours == strict, "decode() %d, lcm-gen and the limits say %d", int(ours), int(strict));
     if (ours)
-        FUZZ_CHECK(std::strcmp(m.operator_id, c.operator_id) == 0 && std::strcmp(m.comment, c.comment) == 0 &&
-                       m.utime == c.utime_us && m.seq == c.seq && m.action == c.action && m.code == c.code &&
-                       m.instance == c.instance && m.duration_us == c.duration_us &&
-                       std::memcmp(m.mac, c.mac, kMacBytes) == 0,
+        FUZZ_CHECK(std::strcmp(m.operator_id, c.operator_id) == 0 && std::strcmp(m.arm_id, c.arm_id) == 0 &&
+                       std::strcmp(m.comment, c.comment) == 0 && m.utime == c.utime_us && m.seq == c.seq &&
+                       m.action == c.action && m.code == c.code && m.instance == c.instance &&
+                       m.duration_us == c.duration_us && std::memcmp(m.mac, c.mac, kMacBytes) == 0,
                    "fields differ from lcm-gen's");
     dexmon_alarm_command_t_decode_cleanup(&m); // also after a failed decode: m was zeroed (finding 3)
 }
