@@ -24,11 +24,14 @@ STRETCH=${DEXMON_ITEST_STRETCH:-$([ "${DEXMON_VM:-}" = 1 ] && echo 2 || echo 1)}
 
 # dxm_config OUT [sed expressions...]: the shipped YAML with an absolute urdf path and the
 # unauthenticated ALARM_ACK applied (commands.legacy_ack: these tests acknowledge with
-# dxm_ack_agent), edited, its time constants stretched by STRETCH.
+# dxm_ack_agent), edited, its time constants stretched by STRETCH. live.lag_bound_s is 60 s:
+# the emulated CPU of the VM runs seconds behind the bus, and these tests count every set's
+# evaluation, so dexmond must not shed sets here (test_monitor_lag tests the shedding).
 dxm_config() {
   local out=$1
   shift
-  local e=(-e "s|^urdf: .*|urdf: $DXM_ROOT/host/config/deepsea_arm.urdf|" -e "s|^  legacy_ack: false|  legacy_ack: true|")
+  local e=(-e "s|^urdf: .*|urdf: $DXM_ROOT/host/config/deepsea_arm.urdf|" -e "s|^  legacy_ack: false|  legacy_ack: true|"
+    -e "s|^  lag_bound_s: [0-9.]*|  lag_bound_s: 60|")
   for x in "$@"; do e+=(-e "$x"); done
   sed "${e[@]}" "$DXM_ROOT/host/config/deepsea_arm.yaml" |
     awk -v k="$STRETCH" '
