@@ -116,7 +116,7 @@ void Core::reject(command::Verdict v, const command::Command& c, size_t n, int64
     ++commands_.rejected[size_t(v)];
     if (!journal_budget()) return;
     const bool decoded = v != command::Verdict::MALFORMED;
-    char verdict[96], text[256];
+    char verdict[192], text[320]; // verdict: two arm ids of up to 63 characters and the words
     if (v == command::Verdict::OTHER_ARM)
         std::snprintf(verdict, sizeof verdict, "rejected: for arm '%s', this is arm '%s'", c.arm_id, verifier_.arm());
     else
