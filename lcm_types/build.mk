@@ -22,8 +22,9 @@ $(LCM_STAMP): $(LCM_SRC) lcm_types/build.mk
 # generic compile rules), which make sees remade, not on the files' mtimes read before it ran.
 $(LCM_C_SRCS): | $(LCM_STAMP) ;
 
-# lcm-gen's C has unused parameters; that is its code, not ours.
-$(call obj,$(LCM_C_SRCS)): CFLAGS += -Wno-unused-parameter
+# lcm-gen's C has unused parameters; that is its code, not ours. Its decoder of an empty array
+# memcpy's zero bytes to lcm_malloc(0), a NULL, which UBSan's nonnull-attribute check stops on.
+$(call obj,$(LCM_C_SRCS)): CFLAGS += -Wno-unused-parameter $(if $(SANFLAGS),-fno-sanitize=nonnull-attribute)
 $(LCM_C_LIB): $(call obj,$(LCM_C_SRCS))
 	@mkdir -p $(@D)
 	ar rcs $@ $^
