@@ -2,10 +2,10 @@
 TEST_LIBS_test_install_paths := $(DEXMON_CONFIG_LIB)
 
 # The version: debian/changelog's top entry, the package's; `dexmon --version`, `dexmond
-# --version` print it (compiled into the programs' edge, host/app), dexmond also at start.
+# --version` print it (compiled into the programs' edge, host/app), dexmond also in STATUS.
 DEXMON_VERSION := $(shell sed -n '1{s/.*(//;s/).*//;p;}' debian/changelog)
-$(call obj,$(wildcard host/app/*.cpp)): CPPFLAGS += -DDEXMON_VERSION='"$(DEXMON_VERSION)"'
-$(call obj,$(wildcard host/app/*.cpp)): debian/changelog
+$(call obj,$(wildcard host/app/*.cpp) host/src/daemon/messages.cpp): CPPFLAGS += -DDEXMON_VERSION='"$(DEXMON_VERSION)"'
+$(call obj,$(wildcard host/app/*.cpp) host/src/daemon/messages.cpp): debian/changelog
 
 # make install [PREFIX=/usr/local] [DESTDIR=]: the files of pkg/install.list, the package's
 # (pkg/install.sh; debian/rules runs it with DESTDIR=debian/dexmon PREFIX=/usr). Without

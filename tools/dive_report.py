@@ -154,7 +154,7 @@ class Page:
             return '<p class="missing">The last STATUS does not decode; this part is left out.</p>'
         b64, tot = self.fig.bus(st)
         out = figure("bus", b64, f"Frames per CAN id by E2E verdict (the last STATUS, {self.t(st.utime)} UTC).")
-        rows = [("source", st.source), ("frames read", st.frames_total), ("unknown id", st.frames_unknown_id),
+        rows = [("source", st.source), ("protocol", st.protocol), ("dexmond version", st.version), ("frames read", st.frames_total), ("unknown id", st.frames_unknown_id),
                 ("malformed log lines", st.malformed_lines), ("kernel drops", st.kernel_drops),
                 ("CAN error frames", st.bus_errors), ("bus state", BUS.get(st.bus_state, st.bus_state)),
                 ("interface reopens", st.interface_reopens), ("timestamp faults", st.timestamp_faults),

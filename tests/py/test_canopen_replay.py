@@ -107,6 +107,27 @@ def test_canopen_replay_same_sets(runs):
     assert sum(x.valid for x in a) > 0.8 * len(a)
 
 
+def changelog_version():
+    """The package's version: debian/changelog's top entry, what dexmond is built with."""
+    return re.match(r"\S+ \(([^)]+)\)", open(os.path.join(ROOT, "debian", "changelog")).readline())[1]
+
+
+def status_names(msgs):
+    """The (protocol, version) pairs the run's STATUS messages carried."""
+    return {(s.protocol, s.version) for s in msgs["DEXMON_STATUS"]}
+
+
+@pytest.mark.no_san
+def test_canopen_replay_status_names_adapter(runs):
+    """Every STATUS names the adapter that read the bus and dexmond's version, the one
+    `dexmond --version` prints and debian/changelog holds."""
+    (dx, _), (co, _) = runs
+    want = changelog_version()
+    assert subprocess.run([DEXMOND, "--version"], capture_output=True, text=True).stdout.split()[1] == want
+    assert status_names(dx) == {("dexmon", want)} and status_names(co) == {("canopen", want)}
+    assert len(co["DEXMON_STATUS"]) > 10
+
+
 def compared(a, b):
     """Sets sampled alike in both runs: not at or within VELOCITY_MEMORY after a moved SYNC."""
     moved = np.array([y.utime != x.utime for x, y in zip(a, b)])

@@ -61,6 +61,13 @@ def test_dbc_replay_same_sets(runs):
 
 
 @pytest.mark.no_san
+def test_dbc_replay_status_names_adapter(runs):
+    """Every STATUS of the vendor's run names the DBC adapter and dexmond's version."""
+    (_, _), (vd, _) = runs
+    assert co.status_names(vd) == {("dbc", co.changelog_version())} and len(vd["DEXMON_STATUS"]) > 10
+
+
+@pytest.mark.no_san
 def test_dbc_replay_dexterity(runs):
     """DEXTERITY where both runs sampled alike: pressures within half a step of each grid, and at
     the ten sets whose I_mean differs most `dexmon eval` at each run's inputs gives that run's

@@ -6,6 +6,10 @@
 #include <cstring>
 #include <ctime>
 
+#ifndef DEXMON_VERSION
+#error "DEXMON_VERSION is not defined (pkg/build.mk passes it)"
+#endif
+
 namespace dexmon::daemon {
 namespace {
 
@@ -45,6 +49,8 @@ void Messages::wire_joint_state_and_dexterity()
 void Messages::wire_status(const adapter::Adapter& bus)
 {
     st_.source = source_;
+    st_.version = mut(DEXMON_VERSION);
+    st_.protocol = mut(bus.name());
     st_.num_ids = int16_t(bus.messages().size());
     st_.num_nodes = int8_t(bus.nodes().size());
     st_store_.assign(publish::array_bytes(st_) / sizeof(uint64_t), 0);

@@ -54,7 +54,7 @@ final class StatusPanel extends JPanel {
         g.setColor(View.rgb(BusHealth.busColour(m.bus_state)));
         g.fillRect(10, 10, LAMP, LAMP);
         g.setColor(Color.BLACK);
-        g.drawString(BusHealth.busState(m.bus_state) + "   " + m.source, 60, 28);
+        g.drawString(BusHealth.busState(m.bus_state) + "   " + m.source + " (" + m.protocol + ")   dexmond " + m.version, 60, 28);
         g.setFont(new Font(Font.SANS_SERIF, Font.PLAIN, 12));
         g.drawString(String.format("%d frames, %d kernel drops, %d error frames, %d unknown id, %d reopens;  "
                                    + "%d sets, %d partial;  latency p50 %.0f / p99 %.0f / max %.0f us;  uptime %.0f s",
