@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "dexmon/adapter/make_adapter.hpp"
 #include "dexmon/can/candump_log.hpp"
 #include "dexmon/can/socketcan_source.hpp"
 #include "dexmon/config/config.hpp"
@@ -349,6 +350,9 @@ private:
     {
         try {
             dexmon::Config c = load(args_);
+            if (!dexmon::adapter::same_adapter(c, cfg_))
+                throw std::runtime_error("bus.protocol, bus.canopen, bus.dbc and bus.signal_map apply at start "
+                                         "(restart dexmond to read the bus another way)");
             dexmon::ArmModel m = dexmon::load_arm_model(c.urdf_path, c);
             evaluator_->reset(m, c);
             core_->reload(c);

@@ -111,6 +111,20 @@ tap_check "SIGHUP with a bad YAML: dexmond names the field and keeps the previou
 alive=0
 kill -0 "$hup" 2> /dev/null && alive=1
 tap_is "SIGHUP with a bad YAML: dexmond still running" "$alive" 1
+# SIGHUP with a valid YAML that reads the bus another way (bus.protocol dbc): refused whole,
+# as the adapter is made at start, and dexmond keeps running.
+dxm_config "$live" 's|^  protocol: dexmon.*|  protocol: dbc|' \
+  "s|^  # dbc: .*|  dbc: $DXM_ROOT/examples/dbc/vendor_arm.dbc|" \
+  "s|^  # signal_map: .*|  signal_map: $DXM_ROOT/examples/dbc/vendor_arm_map.yaml|"
+"$DXM_OUT/bin/dexmon" config --check "$live" > /dev/null 2>&1 && valid=1 || valid=0
+tap_is "bus.protocol dbc YAML: dexmon config --check accepts it" "$valid" 1
+kill -HUP "$hup"
+wait_for_line 30 "$T/hup.err" 'apply at start' || true
+tap_check "SIGHUP with another bus.protocol: refused, the previous configuration kept" \
+  grep -qE 'SIGHUP: bus.protocol, bus.canopen, bus.dbc and bus.signal_map apply at start.*keeping the previous configuration' "$T/hup.err"
+alive=0
+kill -0 "$hup" 2> /dev/null && alive=1
+tap_is "SIGHUP with another bus.protocol: dexmond still running" "$alive" 1
 # SIGHUP with a good YAML naming other channels: the LCM thread takes the new prefix in
 # queue order, so what is published after the reload goes there, and nothing before it.
 dxm_config "$live" 's|^  channel_prefix: .*|  channel_prefix: DEXMON2_|'

@@ -11,4 +11,9 @@ namespace dexmon::adapter {
 // Throws ConfigError naming the file and line of a bad DCF (or DBC) the settings name.
 std::unique_ptr<Adapter> make_adapter(const Config& cfg);
 
+// Whether two configurations make the same adapter: the same bus.protocol and the same files
+// and node settings it reads (bus.canopen, bus.dbc, bus.signal_map). A running dexmond keeps
+// its adapter, so a SIGHUP whose settings differ here is refused whole.
+bool same_adapter(const Config& a, const Config& b);
+
 } // namespace dexmon::adapter
