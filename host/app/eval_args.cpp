@@ -114,6 +114,44 @@ void parse_forecast(const std::string& opt, const std::string& text, EvalArgs& a
     }
 }
 
+// One row per option: its name, whether it takes a value, and what it sets.
+using Str = const std::string&;
+struct Option {
+    const char* name;
+    bool takes_value;
+    void (*apply)(EvalArgs& a, Str opt, Str val);
+};
+const Option kOptions[] = {
+    {"--help", false, [](EvalArgs& a, Str, Str) { a.help = true; }},
+    {"-h", false, [](EvalArgs& a, Str, Str) { a.help = true; }},
+    {"--json", false, [](EvalArgs& a, Str, Str) { a.json = true; }},
+    {"--q", true, [](EvalArgs& a, Str o, Str v) { a.q_deg = parse_list6(o, v, kQ); }},
+    {"--qd", true, [](EvalArgs& a, Str o, Str v) { a.qd_rad_s = parse_list6(o, v, kQd); }},
+    {"--qdd", true, [](EvalArgs& a, Str o, Str v) { a.qdd_rad_s2 = parse_list6(o, v, kQdd); }},
+    {"--pressure-mpa", true, [](EvalArgs& a, Str o, Str v) { a.pressure_mpa = parse_number(o, v, kPressure); }},
+    {"--oil", true, [](EvalArgs& a, Str, Str v) { a.oil = v; }},
+    {"--viscosity-factor", true,
+     [](EvalArgs& a, Str o, Str v) { a.viscosity_factor = parse_number(o, v, kViscosityFactor); }},
+    {"--oil-temp", true, [](EvalArgs& a, Str o, Str v) { a.oil_temp_c = parse_number(o, v, kOilTemp); }},
+    {"--speed-mode", true,
+     [](EvalArgs& a, Str o, Str v) {
+         if (v != "limit" && v != "measured") fail(o, "'" + v + "' is not limit or measured");
+         a.speed_mode = v;
+     }},
+    {"--forecast", true, [](EvalArgs& a, Str o, Str v) { parse_forecast(o, v, a); }},
+    {"--p-max-mpa", true, [](EvalArgs& a, Str o, Str v) { a.p_max_mpa = parse_number(o, v, kPMax); }},
+    {"--suggest", false, [](EvalArgs& a, Str, Str) { a.suggest = true; }},
+    {"--step-bound-deg", true, [](EvalArgs& a, Str o, Str v) { a.step_bound_deg = parse_number(o, v, kStepBound); }},
+    {"--config", true, [](EvalArgs& a, Str, Str v) { a.config_path = v; }},
+};
+
+const Option* find_option(Str name)
+{
+    for (const Option& o : kOptions)
+        if (name == o.name) return &o;
+    return nullptr;
+}
+
 } // namespace
 
 EvalArgs parse_eval_args(int argc, char** argv)
@@ -121,59 +159,23 @@ EvalArgs parse_eval_args(int argc, char** argv)
     EvalArgs a;
     std::set<std::string> seen;
     for (int i = 1; i < argc; ++i) {
-        std::string opt = argv[i];
-        std::string val;
-        bool has_val = false;
+        std::string opt = argv[i], val;
         const size_t eq = opt.find('=');
-        if (opt.rfind("--", 0) == 0 && eq != std::string::npos) {
+        const bool inline_val = opt.rfind("--", 0) == 0 && eq != std::string::npos;
+        if (inline_val) {
             val = opt.substr(eq + 1);
-            opt = opt.substr(0, eq);
-            has_val = true;
+            opt.resize(eq);
         }
         if (!seen.insert(opt).second) fail(opt, "given twice (each option at most once)");
-        auto value = [&]() -> std::string {
-            if (!has_val) {
-                if (i + 1 >= argc) fail(opt, "needs a value");
-                val = argv[++i];
-            }
-            if (val.empty()) fail(opt, "empty value");
-            return val;
-        };
-        if (opt == "--help" || opt == "-h") {
-            a.help = true;
-        } else if (opt == "--json") {
-            a.json = true;
-        } else if (opt == "--q") {
-            a.q_deg = parse_list6(opt, value(), kQ);
-        } else if (opt == "--qd") {
-            a.qd_rad_s = parse_list6(opt, value(), kQd);
-        } else if (opt == "--qdd") {
-            a.qdd_rad_s2 = parse_list6(opt, value(), kQdd);
-        } else if (opt == "--pressure-mpa") {
-            a.pressure_mpa = parse_number(opt, value(), kPressure);
-        } else if (opt == "--oil") {
-            a.oil = value();
-        } else if (opt == "--viscosity-factor") {
-            a.viscosity_factor = parse_number(opt, value(), kViscosityFactor);
-        } else if (opt == "--oil-temp") {
-            a.oil_temp_c = parse_number(opt, value(), kOilTemp);
-        } else if (opt == "--speed-mode") {
-            const std::string m = value();
-            if (m != "limit" && m != "measured") fail(opt, "'" + m + "' is not limit or measured");
-            a.speed_mode = m;
-        } else if (opt == "--forecast") {
-            parse_forecast(opt, value(), a);
-        } else if (opt == "--p-max-mpa") {
-            a.p_max_mpa = parse_number(opt, value(), kPMax);
-        } else if (opt == "--suggest") {
-            a.suggest = true;
-        } else if (opt == "--step-bound-deg") {
-            a.step_bound_deg = parse_number(opt, value(), kStepBound);
-        } else if (opt == "--config") {
-            a.config_path = value();
-        } else {
-            fail(opt, "unknown option (see dexmon eval --help)");
+        const Option* o = find_option(opt);
+        if (o == nullptr) fail(opt, "unknown option (see dexmon eval --help)");
+        if (!o->takes_value && inline_val) fail(opt, "takes no value");
+        if (o->takes_value && !inline_val) {
+            if (i + 1 >= argc) fail(opt, "needs a value");
+            val = argv[++i];
         }
+        if (o->takes_value && val.empty()) fail(opt, "empty value");
+        o->apply(a, opt, val);
     }
     return a;
 }

@@ -20,6 +20,8 @@ CASES = [
     ("eval_q_twice", ["dexmon", "eval", "--q", Q, "--q", Q], "dexmon eval: --q: given twice (each option at most once)"),
     ("eval_json_twice", ["dexmon", "eval", "--json", "--json"], "dexmon eval: --json: given twice (each option at most once)"),
     ("eval_config_empty", ["dexmon", "eval", "--config", ""], "dexmon eval: --config: empty value"),
+    ("eval_json_with_value", ["dexmon", "eval", "--json=yes"], "dexmon eval: --json: takes no value"),
+    ("eval_unknown", ["dexmon", "eval", "--pressure", "10"], "dexmon eval: --pressure: unknown option (see dexmon eval --help)"),
     ("eval_oil_empty_with_equals", ["dexmon", "eval", "--oil="], "dexmon eval: --oil: empty value"),
     ("eval_qd_1e308", ["dexmon", "eval", "--qd", "1e308,0,0,0,0,0"],
      "dexmon eval: --qd: '1e308' is outside [-100, 100] rad/s"),
