@@ -82,11 +82,11 @@ $(OUT)/obj/%.cpp.o: %.cpp $(BUILD)/lcm/.stamp
 
 obj = $(patsubst %,$(OUT)/obj/%.o,$(1))
 
-# Base modules first (others use their variables in rules), then every other
-# */build.mk and */*/build.mk, and tests last (it collects UNIT_TESTS).
+# Base modules first (others use their variables in rules), then every other build.mk up to
+# three directories deep (each beside the code it builds), and tests last (it collects UNIT_TESTS).
 BASE_MODULES := lcm_types/build.mk firmware/build.mk host/build.mk
 MODULES := $(wildcard $(BASE_MODULES)) \
-           $(filter-out $(BASE_MODULES) tests/build.mk,$(sort $(wildcard */build.mk */*/build.mk))) \
+           $(filter-out $(BASE_MODULES) tests/build.mk,$(sort $(wildcard */build.mk */*/build.mk */*/*/build.mk))) \
            tests/build.mk
 include $(MODULES)
 

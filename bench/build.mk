@@ -25,9 +25,8 @@ $(call obj,bench/pin_ref.cpp): LTO :=
 # Not instrumented under SAN=1: with -fsanitize=address Eigen switches to its handmade aligned
 # malloc, and freeing the library's (plain-malloc) pinocchio::Data buffers would then overflow.
 $(call obj,bench/pin_ref.cpp): SANFLAGS :=
-# The estimator's row runs the daemon's ActuatorHealth (host/daemon/build.mk, read after this
-# file: its library named by path).
-$(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(OUT)/lib/libdexmon_daemon.a $(DEXMON_MODEL_LIBS)
+# The estimator's row runs the daemon's ActuatorHealth.
+$(BENCH_BIN): $(call obj,$(BENCH_SRCS)) $(DAEMON_LIB) $(DEXMON_MODEL_LIBS)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(DEXMON_MODEL_LDLIBS) $(PIN_LDLIBS)
 

@@ -35,7 +35,7 @@ TEST_DEPS += $(DXM_ACK_AGENT) $(ITEST_EXCERPT_LOGS)
 # replays the 20 s excerpt instead (demo/README.md).
 DEMO_SPEED ?= 1
 .PHONY: demo
-# (Literal paths: host/daemon and vcan_scripts fragments are read after this one.)
+# (Literal paths: the vcan_scripts fragment is read after this one.)
 # (the 22# excerpt is what DEMO_SHORT=1 replays)
 DEMO_DEPS := $(OUT)/bin/dexmond $(OUT)/bin/dexmon $(OUT)/tests/tools/dxm_status_wait \
              $(LCM_STAMP) $(BUILD)/vm/kernel/.stamp $(BUILD)/vm/initramfs.cpio.gz \

@@ -1,8 +1,15 @@
-# host libraries, bottom up: the model (URDF model, oil, dexterity evaluator: no YAML, no
-# alarms), the configuration schema's engine, the alarm library (machines, the alarm table and
-# its settings' part of the schema, the bank), the configuration (the YAML's schema and its
-# loading); and the `dexmon` CLI. A program that loads a configuration and evaluates the model
-# links $(DEXMON_MODEL_LIBS) with $(DEXMON_MODEL_LDLIBS).
+# The host's layers, bottom up, and the one link set of each (the programs' and tests' fragments
+# link these; defined here, read first, so that every later fragment's rules can name them):
+# - model (libdexmon_model.a: URDF model, oil, dexterity evaluator; no YAML, no alarms) with the
+#   schema's engine, the alarm library, the forecast and the configuration: $(DEXMON_MODEL_LIBS)
+#   with $(DEXMON_MODEL_LDLIBS);
+# - operations (commands, journal): $(DEXMON_OPS_LIBS) with $(DEXMON_OPS_LDLIBS);
+# - input adapters' pure parts (host/src/adapter/build.mk): $(DEXMON_ADAPTER_LIB);
+# - the daemon (host/src/daemon/build.mk: CAN, sample sets, estimator, publisher, core, the
+#   protocols' adapters): $(DAEMON_LIB) over the firmware's protocol, $(DAEMON_FW);
+# - the programs (host/app/build.mk): dexmon and dexmond link $(DEXMON_APP_LIBS) with
+#   $(DEXMON_APP_LDLIBS) (dexmon calibrate replays a log through the daemon's core).
+# This file builds the libraries of host/src but the adapter's and the daemon's.
 INCLUDE_DIRS += host/include
 
 DEXMON_MODEL_SRCS   := $(sort $(wildcard host/src/model/*.cpp host/src/oil/*.cpp host/src/dexterity/*.cpp))
@@ -57,6 +64,11 @@ DEXMON_COMMAND_LIB  := $(OUT)/lib/libdexmon_command.a
 DEXMON_JOURNAL_LIB  := $(OUT)/lib/libdexmon_journal.a
 DEXMON_OPS_LIBS     := $(DEXMON_COMMAND_LIB) $(DEXMON_JOURNAL_LIB)
 DEXMON_OPS_LDLIBS   := -lsqlite3 -lcrypto -llcm
+DEXMON_ADAPTER_LIB  := $(OUT)/lib/libdexmon_adapter.a
+DAEMON_LIB          := $(OUT)/lib/libdexmon_daemon.a
+DAEMON_FW           := $(FW_LIB)
+DEXMON_APP_LIBS     := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(DAEMON_FW) $(LCM_C_LIB)
+DEXMON_APP_LDLIBS   := $(DEXMON_MODEL_LDLIBS) $(DEXMON_OPS_LDLIBS) -lz -lm
 $(DEXMON_COMMAND_LIB): $(call obj,$(DEXMON_COMMAND_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
@@ -64,31 +76,7 @@ $(DEXMON_JOURNAL_LIB): $(call obj,$(DEXMON_JOURNAL_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
-# The CLI: its table of subcommands is in dexmon_main.cpp; host/app/study*.cpp and
-# host/app/alarm*.cpp join by name. DEXMON_CLI_LIBS: host/daemon/build.mk puts the daemon's
-# library in front (dexmon calibrate replays a log through the daemon's core).
-DEXMON_CLI_SRCS := host/app/dexmon_main.cpp host/app/eval.cpp host/app/eval_args.cpp host/app/eval_forecast.cpp host/app/python_tool.cpp \
-                   host/app/config_cmd.cpp \
-                   host/app/calibrate.cpp host/app/report.cpp $(sort $(wildcard host/app/study*.cpp host/app/alarm*.cpp))
-DEXMON_CLI      := $(OUT)/bin/dexmon
-DEXMON_CLI_LIBS  = $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(LCM_C_LIB)
-$(DEXMON_CLI): $(call obj,$(DEXMON_CLI_SRCS)) $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(LCM_C_LIB)
-	@mkdir -p $(@D)
-	$(CXX) $(LDFLAGS) -o $@ $(filter %.o,$^) $(DEXMON_CLI_LIBS) $(DEXMON_MODEL_LDLIBS) $(DEXMON_OPS_LDLIBS)
-$(call obj,$(filter host/app/alarm%,$(DEXMON_CLI_SRCS))): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
-
-ALL_BINS += $(DEXMON_MODEL_LIBS) $(DEXMON_OPS_LIBS) $(DEXMON_CLI)
-
-# dexmon.yaml(5) is the schema's (dexmon config --describe --man); `make docs` rewrites the
-# READMEs' generated parts from it (tools/update_docs.sh; tests/py/test_config_schema.py).
-DEXMON_MAN_YAML := $(OUT)/man/dexmon.yaml.5
-$(DEXMON_MAN_YAML): $(DEXMON_CLI)
-	@mkdir -p $(@D)
-	$(DEXMON_CLI) config --describe --man > $@
-ALL_BINS += $(DEXMON_MAN_YAML)
-.PHONY: docs
-docs: $(DEXMON_CLI)
-	tools/update_docs.sh $(DEXMON_CLI)
+ALL_BINS += $(DEXMON_MODEL_LIBS) $(DEXMON_OPS_LIBS)
 
 # Unit tests of the model: each links the library; they find the shipped files by path.
 DEXMON_MODEL_TESTS := $(patsubst tests/unit/%.cpp,%,$(wildcard tests/unit/test_model_*.cpp \

@@ -1,37 +1,23 @@
-# dexmond: CAN sources, sample sets, alarms, LCM publisher, the daemon core and
-# its main. Uses libdxm_fw.a (firmware/build.mk) and libdexmon_model.a +
-# DEXMON_MODEL_LDLIBS (host/build.mk), whose rules live in those fragments.
+# The daemon library, $(DAEMON_LIB) (host/build.mk names it): CAN sources, sample sets, the
+# estimator, the LCM publisher, the daemon core and the protocols' input adapters, over the
+# firmware's protocol library (firmware/build.mk). dexmond itself is host/app/build.mk's.
 DAEMON_SRCS  := $(sort $(wildcard host/src/can/*.cpp host/src/state/*.cpp host/src/estimate/*.cpp \
                                   host/src/publish/*.cpp host/src/daemon/*.cpp host/src/adapter/*_adapter.cpp)) \
                 $(DEXMON_ADAPTER_SRCS)
-DAEMON_LIB   := $(OUT)/lib/libdexmon_daemon.a
-DAEMON_FW    := $(OUT)/lib/libdxm_fw.a
-DAEMON_MODEL := $(DEXMON_MODEL_LIBS)
-DEXMOND      := $(OUT)/bin/dexmond
 INCLUDE_DIRS += host/include firmware/protocol
-ALL_BINS     += $(DAEMON_LIB) $(DEXMOND)
-TEST_DEPS    += $(DEXMOND)
+ALL_BINS     += $(DAEMON_LIB)
 
 $(DAEMON_LIB): $(call obj,$(DAEMON_SRCS))
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^
 
-# dexmon calibrate runs a log through the core.
-DEXMON_CLI_LIBS = $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(DAEMON_FW) $(LCM_C_LIB) -lz
-$(DEXMON_CLI): $(DAEMON_LIB) $(DAEMON_FW)
-
-DEXMOND_SRCS := $(sort $(wildcard host/app/dexmond*.cpp))
-$(DEXMOND): $(call obj,$(DEXMOND_SRCS)) $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DAEMON_MODEL) $(DAEMON_FW) $(LCM_C_LIB)
-	@mkdir -p $(@D)
-	$(CXX) $(LDFLAGS) -o $@ $^ $(DEXMON_MODEL_LDLIBS) $(DEXMON_OPS_LDLIBS) -llcm -lz -lm
-
 # Unit tests of this module (tests/build.mk builds them; these say what they link).
 TEST_LIBS_test_candump_log     := $(DAEMON_LIB)
 TEST_LIBS_test_clock_guard     := $(DAEMON_LIB)
-TEST_LIBS_test_file_read       := $(DAEMON_LIB) $(DAEMON_MODEL)
+TEST_LIBS_test_file_read       := $(DAEMON_LIB) $(DEXMON_MODEL_LIBS)
 TEST_LDLIBS_test_file_read      = $(DEXMON_MODEL_LDLIBS) -lz
 $(call obj,tests/unit/test_file_read.cpp): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
-TEST_LIBS_test_invalid_numeric := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DAEMON_MODEL) $(DAEMON_FW) $(LCM_C_LIB)
+TEST_LIBS_test_invalid_numeric := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(DAEMON_FW) $(LCM_C_LIB)
 TEST_LDLIBS_test_invalid_numeric = $(DEXMON_MODEL_LDLIBS) $(DEXMON_OPS_LDLIBS)
 $(call obj,tests/unit/test_invalid_numeric.cpp): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
 
@@ -45,7 +31,7 @@ TEST_LIBS_test_bus_monitor     := $(DAEMON_LIB) $(DAEMON_FW)
 # yaml-cpp for the DBC adapter's signal map, which the core's adapter factory reaches.
 TEST_LIBS_test_alarm_rules     := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DEXMON_ALARM_LIB) $(DAEMON_FW) $(LCM_C_LIB)
 TEST_LDLIBS_test_alarm_rules   := -lsqlite3 -lcrypto -llcm -lyaml-cpp
-TEST_LIBS_test_daemon_pipeline := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DAEMON_MODEL) $(DAEMON_FW) $(LCM_C_LIB)
+TEST_LIBS_test_daemon_pipeline := $(DAEMON_LIB) $(DEXMON_OPS_LIBS) $(DEXMON_MODEL_LIBS) $(DAEMON_FW) $(LCM_C_LIB)
 TEST_LDLIBS_test_daemon_pipeline = $(DEXMON_MODEL_LDLIBS) $(DEXMON_OPS_LDLIBS) -lz
 # The alarm life cycle, the bank's commands and suppression, and the core's operator path.
 TEST_LIBS_test_alarm_lifecycle   := $(DEXMON_ALARM_LIB)

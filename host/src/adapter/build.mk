@@ -4,7 +4,6 @@
 # adapters, host/src/adapter/*_adapter.cpp, are the daemon library's, which also holds these
 # objects: the adapters read their DCF and DBC files with them.)
 DEXMON_ADAPTER_SRCS := $(filter-out %_adapter.cpp,$(sort $(wildcard host/src/adapter/*.cpp)))
-DEXMON_ADAPTER_LIB  := $(OUT)/lib/libdexmon_adapter.a
 ALL_BINS += $(DEXMON_ADAPTER_LIB)
 # raw * factor + offset as cantools (Python) rounds it, and the map's scale to SI after it: no
 # fused multiply-add.
@@ -24,8 +23,7 @@ $(DBC_DECODE_TOOL): $(call obj,tests/py/tools/dxm_dbc_decode.cpp) $(DEXMON_ADAPT
 TEST_DEPS += $(DBC_DECODE_TOOL)
 
 # The DBC adapter (the daemon library's) on frames cantools encodes (tests/unit/test_dbc_adapter.cpp).
-# (host/daemon/build.mk comes after this fragment: its libraries by their paths.)
-ADAPTER_DAEMON_LIBS := $(OUT)/lib/libdexmon_daemon.a $(DEXMON_ADAPTER_LIB) $(OUT)/lib/libdxm_fw.a
+ADAPTER_DAEMON_LIBS := $(DAEMON_LIB) $(DEXMON_ADAPTER_LIB) $(DAEMON_FW)
 TEST_LIBS_test_dbc_adapter   := $(ADAPTER_DAEMON_LIBS)
 TEST_LDLIBS_test_dbc_adapter := -lyaml-cpp
 $(call obj,tests/unit/test_dbc_adapter.cpp): CPPFLAGS += -DDEXMON_SOURCE_DIR='"$(CURDIR)"'
