@@ -46,13 +46,22 @@ void on_signal(int sig)
         g_stop = sig;
 }
 
-// The core's events on stderr: "dexmond: t=1765000046576058 us: alarm WARNING [UNACKED] ...".
+// The core's events on stderr at their bus time (a frame's receive time, a replay's log time),
+// to the microsecond a record's utime has: "dexmond: bus 2025-12-06T05:47:26.576058Z: alarm
+// WARNING [UNACKED] ...". A stack buffer: the core thread logs without allocating.
 class StderrLog final : public dexmon::daemon::LogPort {
 public:
     void event(int64_t t_us, const char* text) noexcept override
     {
-        std::fprintf(stderr, "dexmond: t=%" PRId64 " us: %s\n", t_us, text);
+        char t[dexmon::util::kUtcIsoSize];
+        std::fprintf(stderr, "dexmond: bus %s: %s\n", dexmon::util::utc_iso8601(t_us, t, 6), text);
     }
+};
+
+// The wall clock for the lines of start, SIGHUP and stop: "2026-12-24T18:40:01.123Z".
+struct WallTime {
+    char text[dexmon::util::kUtcIsoSize];
+    WallTime() noexcept { dexmon::util::utc_iso8601(dexmon::util::realtime_us(), text, 3); }
 };
 
 using dexmon::util::mono_ns;
@@ -232,8 +241,9 @@ public:
             throw StartError{e.what(), 2};
         }
         if (live_) live_path(cfg_.live);
-        std::fprintf(stderr, "dexmond: started: dexmond %s, source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
-                     DEXMON_VERSION, src_->name().c_str(), args_.config.c_str(), cfg_.oil.c_str(),
+        std::fprintf(stderr,
+                     "dexmond: %s: started: dexmond %s, source %s, config %s, oil %s, LCM %s, channels %s*%s%s\n",
+                     WallTime().text, DEXMON_VERSION, src_->name().c_str(), args_.config.c_str(), cfg_.oil.c_str(),
                      args_.lcm_url.empty() ? "(default)" : args_.lcm_url.c_str(), cfg_.publish.channel_prefix.c_str(),
                      rec_ ? ", recording to " : "", rec_ ? rec_->current_path().c_str() : "");
     }
@@ -283,11 +293,11 @@ public:
         ops_->stop(end, how);
         const auto& st = src_->stats();
         std::fprintf(stderr,
-                     "dexmond: stopped %s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64 " partial), %" PRId64
-                     " evaluations, %" PRId64 " malformed lines, %" PRId64 " kernel drops, %" PRId64
-                     " late frames, %" PRId64 " waits for LCM, %" PRId64 " timestamp faults, %" PRId64
-                     " clock steps, final STATUS published\n",
-                     how, st.frames_read, core_->assembler().sets(), core_->assembler().partial_sets(),
+                     "dexmond: %s: stopped %s: %" PRId64 " frames, %" PRId64 " sample sets (%" PRId64
+                     " partial), %" PRId64 " evaluations, %" PRId64 " malformed lines, %" PRId64
+                     " kernel drops, %" PRId64 " late frames, %" PRId64 " waits for LCM, %" PRId64
+                     " timestamp faults, %" PRId64 " clock steps, final STATUS published\n",
+                     WallTime().text, how, st.frames_read, core_->assembler().sets(), core_->assembler().partial_sets(),
                      core_->evaluations(), st.malformed_lines, st.kernel_drops, core_->late_frames(),
                      pub_->ring_full_waits(), st.timestamp_faults, st.clock_steps);
         if (st.read_errors) { // a batch user must not take a replay cut short for a finished one
@@ -358,12 +368,15 @@ private:
             core_->reload(c);
             pub_->set_prefix(c.publish.channel_prefix);
             const std::string keys = ops_->reload(c, args_.config, core_->now_us());
-            if (!keys.empty()) std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous keys\n", keys.c_str());
+            if (!keys.empty())
+                std::fprintf(stderr, "dexmond: %s: SIGHUP: %s; keeping the previous keys\n", WallTime().text,
+                             keys.c_str());
             cfg_ = c;
-            std::fprintf(stderr, "dexmond: SIGHUP: configuration %s reloaded (oil %s, channels %s*)\n",
-                         args_.config.c_str(), cfg_.oil.c_str(), cfg_.publish.channel_prefix.c_str());
+            std::fprintf(stderr, "dexmond: %s: SIGHUP: configuration %s reloaded (oil %s, channels %s*)\n",
+                         WallTime().text, args_.config.c_str(), cfg_.oil.c_str(), cfg_.publish.channel_prefix.c_str());
         } catch (const std::exception& e) {
-            std::fprintf(stderr, "dexmond: SIGHUP: %s; keeping the previous configuration\n", e.what());
+            std::fprintf(stderr, "dexmond: %s: SIGHUP: %s; keeping the previous configuration\n", WallTime().text,
+                         e.what());
         }
     }
 

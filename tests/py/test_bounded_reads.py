@@ -102,7 +102,7 @@ def test_bounded_reads_sighup_reload(tmp_path):
         p = subprocess.Popen([os.path.join(BIN, "dexmond"), "--replay", LOG, "--config", str(live), "--lcm-url",
                               "memq://"], stderr=e)
     try:
-        assert wait_line(err, "dexmond: started", 30)
+        assert wait_line(err, ": started: dexmond ", 30)
         yaml_with_urdf(str(live), "/dev/zero")
         p.send_signal(signal.SIGHUP)
         assert wait_line(err, "SIGHUP: /dev/zero: is a character device", 30), open(err).read()
@@ -118,4 +118,4 @@ def test_bounded_reads_sighup_reload(tmp_path):
             p.kill()
     text = open(err).read()
     assert text.count("keeping the previous configuration") == 2
-    assert "dexmond: stopped by Terminated" in text
+    assert ": stopped by Terminated: " in text

@@ -62,7 +62,7 @@ def test_dexmond_paths_keys_mode(tmp_path):
     by_flag = replay("--config", config(tmp_path, "b.yaml"), "--keys-file", str(keys), cwd=tmp_path)
     for p in (by_yaml, by_flag):
         assert p.returncode == 2 and want in p.stderr, p.stderr
-        assert "dexmond: started" not in p.stderr
+        assert ": started: dexmond " not in p.stderr
 
 
 def wait_line(path, text, seconds):
@@ -83,7 +83,7 @@ def test_dexmond_paths_kept_on_reload(tmp_path):
         p = subprocess.Popen([DEXMOND, "--replay", FAULTS, "--lcm-url", "memq://", "--config", cfg, "--journal", db,
                               "--keys-file", str(keys)], stderr=e, cwd=tmp_path)
     try:
-        assert wait_line(err, "dexmond: started", 30), open(err).read()
+        assert wait_line(err, ": started: dexmond ", 30), open(err).read()
         p.send_signal(signal.SIGHUP)
         assert wait_line(err, "SIGHUP: configuration", 30), open(err).read()
         p.send_signal(signal.SIGTERM)

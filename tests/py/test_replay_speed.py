@@ -26,7 +26,7 @@ def test_replay_speed_tiny_is_honoured(tmp_path, speed):
                          stderr=subprocess.PIPE, text=True, cwd=ROOT)
     try:
         for line in d.stderr:  # closed loop: the replay has started
-            if "dexmond: started" in line:
+            if ": started: dexmond " in line:
                 break
         assert d.poll() is None, "dexmond ended: it replayed at full speed"
         d.send_signal(signal.SIGTERM)

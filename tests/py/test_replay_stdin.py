@@ -88,7 +88,7 @@ def test_replay_stdin_sigterm_while_idle(tmp_path, pace, codec):
     st = statuses(rec)
     print(f"{codec} {pace}: {len(lines)} lines written, final STATUS frames_total {st[-1].frames_total}")
     assert rc == 0, err
-    assert f"dexmond: stopped by Terminated: {len(lines)} frames" in err, err
+    assert f": stopped by Terminated: {len(lines)} frames" in err, err
     assert st[-1].frames_total == len(lines) and st[-1].malformed_lines == 0 and st[-1].read_errors == 0
 
 

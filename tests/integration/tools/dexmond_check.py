@@ -26,6 +26,7 @@ receiver's clock) for the timeouts.
 Only the standard library, lcm and the generated dexmon types: it runs inside the TCG VM.
 """
 import argparse
+import datetime
 import json
 import math
 import re
@@ -142,7 +143,13 @@ def alarm_publish_times(rec):
 
 
 ACK_LINE = re.compile(r"dexmond: ALARM_ACK code (-?\d+) instance (-?\d+) by '.*': (\d+) alarm\(s\) acknowledged")
-ALARM_LINE = re.compile(r"dexmond: t=(\d+) us: alarm \S+ \[(\w+)\] (\w+) #(-?\d+)")
+ALARM_LINE = re.compile(r"dexmond: bus (\S+Z): alarm \S+ \[(\w+)\] (\w+) #(-?\d+)")
+
+
+def iso_us(text):
+    """us since the epoch of dexmond's bus time "2025-12-06T05:47:26.576058Z" (UTC)."""
+    t = datetime.datetime.strptime(text, "%Y-%m-%dT%H:%M:%S.%fZ").replace(tzinfo=datetime.timezone.utc)
+    return (t - datetime.datetime(1970, 1, 1, tzinfo=datetime.timezone.utc)) // datetime.timedelta(microseconds=1)
 
 
 def applied_acks(err_path):
@@ -153,7 +160,7 @@ def applied_acks(err_path):
     for line in open(err_path, errors="replace"):
         m = ALARM_LINE.search(line)
         if m:
-            changes.append((int(m.group(1)), m.group(2), m.group(3), int(m.group(4))))
+            changes.append((iso_us(m.group(1)), m.group(2), m.group(3), int(m.group(4))))
             continue
         m = ACK_LINE.search(line)
         if m:
