@@ -54,11 +54,12 @@ const char kAlarmUsage[] =
 const char kKeygenUsage[] =
     "usage: dexmon keygen OPERATOR [--out FILE] [--keys-file FILE] [--role operator|engineer]\n"
     "  Makes a random 32-byte HMAC-SHA256 key for OPERATOR and writes \"OPERATOR HEXKEY [ROLE]\" to\n"
-    "  FILE (default OPERATOR.key; created mode 0600, never overwritten): the operator's --key for\n"
-    "  `dexmon alarm`. --keys-file appends the same line to dexmond's keys file (commands.keys_file;\n"
-    "  created 0600 if missing), which must be readable by dexmond's user only. --role: operator\n"
-    "  (default: ack, shelve up to commands.shelve_max_s, unshelve) or engineer (also out of service,\n"
-    "  return to service, shelves up to commands.engineer_shelve_max_s).\n";
+    "  FILE (default OPERATOR.key; created mode 0600, never overwritten, its missing folders made\n"
+    "  0700): the operator's --key for `dexmon alarm`. --keys-file appends the same line to\n"
+    "  dexmond's keys file (commands.keys_file; created 0600 if missing), which must be readable by\n"
+    "  dexmond's user only. --role: operator (default: ack, shelve up to commands.shelve_max_s,\n"
+    "  unshelve) or engineer (also out of service, return to service, shelves up to\n"
+    "  commands.engineer_shelve_max_s).\n";
 
 int8_t action_of(const std::string& a)
 {

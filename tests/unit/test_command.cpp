@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <functional>
 #include <string>
 #include <vector>
@@ -317,6 +318,16 @@ void test_command_keys_file(void**)
     make_key("frank", d + "/frank.key", daemon, Role::ENGINEER);
     assert_true(load_keys(daemon).find("frank")->role == Role::ENGINEER);
     assert_true(load_keys(daemon).find("carol")->role == Role::OPERATOR);
+    // a new account: the key's missing folders are made 0700, an existing one is left alone
+    assert_int_equal(chmod(d.c_str(), 0755), 0);
+    make_key("gina", d + "/home/.config/dexmon/operator.key", "");
+    for (const char* sub : {"/home", "/home/.config", "/home/.config/dexmon"}) {
+        assert_int_equal(stat((d + sub).c_str(), &st), 0);
+        assert_int_equal(st.st_mode & 0777, 0700);
+    }
+    assert_int_equal(stat(d.c_str(), &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0755);
+    assert_non_null(load_keys(d + "/home/.config/dexmon/operator.key").find("gina"));
     assert_int_equal(std::system(("rm -rf " + d).c_str()), 0);
 }
 

@@ -200,6 +200,17 @@ std::string arm_id_or_machine(const std::string& configured)
     return id.empty() ? "arm" : id;
 }
 
+// The folders of a key file that do not exist yet, made 0700 (a key's folder is its
+// operator's alone: ~/.config/dexmon on a new account); the existing ones are left as they are.
+static void make_parent_dirs(const std::string& path)
+{
+    for (size_t i = path.find('/', 1); i != std::string::npos; i = path.find('/', i + 1)) {
+        const std::string dir = path.substr(0, i);
+        if (mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+            fail(dir + ": cannot create the key's folder: " + std::strerror(errno));
+    }
+}
+
 void make_key(const std::string& operator_id, const std::string& out, const std::string& keys_file, Role role)
 {
     if (!valid_operator(operator_id))
@@ -220,6 +231,7 @@ void make_key(const std::string& operator_id, const std::string& out, const std:
     while (distinct_bytes(key) < kMinDistinctBytes);
     Secret line{operator_id + " " + to_hex(key, kKeyBytes) + (role == Role::ENGINEER ? " engineer\n" : "\n")};
     OPENSSL_cleanse(key, sizeof key);
+    make_parent_dirs(out);
     const int fd = open(out.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
     if (fd < 0) fail(out + ": cannot create: " + std::strerror(errno));
     write_all(fd, line.s, out);
