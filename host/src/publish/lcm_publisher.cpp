@@ -80,6 +80,10 @@ void LcmPublisher::apply_prefix(const std::string& p)
     if (cmd_sub_) lcm_unsubscribe(lcm_, static_cast<lcm_subscription_t*>(cmd_sub_));
     ack_sub_ = lcm_subscribe(lcm_, ch_ack_.c_str(), &LcmPublisher::on_ack_raw, this);
     cmd_sub_ = lcm_subscribe(lcm_, ch_cmd_.c_str(), &LcmPublisher::on_command_raw, this);
+    // liblcm drops what a subscription has queued beyond its capacity (30 by default) and tells
+    // nobody: under a flood a stall of the main thread of a few ms would lose commands,
+    // legitimate ones among them, that no counter sees; kLcmCommandQueue holds seconds of one.
+    lcm_subscription_set_queue_capacity(static_cast<lcm_subscription_t*>(cmd_sub_), kLcmCommandQueue);
     // udpm: the kernel hands the receive socket ALARM_ACK and ALARM_COMMAND only
     // (udpm_filter.hpp), not every message on the group, dexmond's own included;
     // lcm_get_fileno creates the socket

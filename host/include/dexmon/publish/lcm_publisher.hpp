@@ -133,6 +133,9 @@ private:
     Ack acks_[kAcks];
     int ack_head_ = 0, ack_count_ = 0;
     static constexpr int kCommands = 64; // the caller's thread only, like the acks
+    // ALARM_COMMANDs liblcm holds for poll_incoming: 6.5 s of 10,000 a second (each its size
+    // in liblcm's ring); more are lost uncounted (liblcm tells nobody)
+    static constexpr int kLcmCommandQueue = 65536;
     RawCommand cmds_[kCommands];
     int cmd_head_ = 0, cmd_count_ = 0;
     int64_t cmd_dropped_ = 0;
