@@ -52,18 +52,13 @@ xl="$h{2}[0-7]$h{2}#$h{2}:$h{2}:$h{8}#($h{2})*"
 frame_re="^[$b]*\\([0-9]{1,12}\\.[0-9]{1,9}\\)[$w]+[^$b]{1,64}[$w]+(($id)#($body)|$xl)([$w]+[RTrt])?[$b]*\$"
 ignored_re="^[$b]*\$|^[$b]*DROPCOUNT:"
 
-bg_start nice -n 10 lcm-logger -q -f --flush-interval=200 --lcm-url="$url" "$T/bad.lcmlog" > "$T/logger.out" 2>&1
-logger=$BG_PID
-# Subscribed yet? Publish probes until one lands in the log (as test_lcm_logger.sh does).
-probe_logged() { "$DXM_TOOLS/lcm_pub_dexterity" -u "$url" -c DXM_PROBE -n 1 && sleep 0.3 && grep -qa DXM_PROBE "$T/bad.lcmlog"; }
-require_file "$DXM_TOOLS/lcm_pub_dexterity"
-wait_for 60 probe_logged || tap_not_ok "lcm-logger records on $url" "$(cat "$T/logger.out")"
 checks=()
 for f in mixed.log truncated.log.gz garbage.log oversized.log; do
   path=$T/$f
   rc=0
-  # Real-time pacing, not --fast: the logger must keep up to record the final STATUS.
-  "$dexmond" --replay "$path" --speed 1 --exit-at-end --config "$cfg" --lcm-url "$url" 2> "$T/$f.err" || rc=$?
+  # dexmond's own record of what it published: lossless, however busy the machine.
+  "$dexmond" --replay "$path" --fast --exit-at-end --config "$cfg" --lcm-url "$url" --record "$T/$f.rec.lcmlog" \
+    2> "$T/$f.err" || rc=$?
   want=0
   [ "$f" = truncated.log.gz ] && want=1
   tap_is "$f: dexmond reads it as far as it goes and exits $want" "$rc" "$want"
@@ -72,7 +67,7 @@ for f in mixed.log truncated.log.gz garbage.log oversized.log; do
   badn=$(text | LC_ALL=C grep -acvE "$frame_re|$ignored_re" || true)  # a cut last line counts too
   echo "# $f: $good frame lines, $badn other lines; dexmond: $(grep -o 'end of log.*' "$T/$f.err" || echo '-')"
   ((${#checks[@]} == 0)) || checks+=(::)
-  checks+=(status --name "$f" --log "$T/bad.lcmlog" --source "replay:$path" --malformed "$badn" --frames "$good")
+  checks+=(status --name "$f" --log "$T/$f.rec.lcmlog" --source "replay:$path" --malformed "$badn" --frames "$good")
 done
 rc=0
 "$dexmond" --replay "$T/no_such.log" --config "$cfg" --lcm-url "$url" 2> "$T/missing.err" || rc=$?
@@ -97,34 +92,35 @@ rc=0
 tap_is "urdf_not_xml.yaml: exit 2" "$rc" 2
 tap_check "urdf_not_xml.yaml: the message names the URDF file" grep -q 'not_xml\.urdf' "$T/urdf.err"
 
-# SIGHUP with a bad YAML: the old configuration stays, dexmond keeps running.
+# hup_refused WHAT LINE PATTERN: a SIGHUP with the live YAML as it is now is refused, the log
+# line (waited for by LINE) naming PATTERN and keeping the previous configuration; dexmond runs on.
+hup_refused() {
+  kill -HUP "$hup"
+  wait_for_line 30 "$T/hup.err" "$2" || true
+  tap_check "SIGHUP with $1: refused, the previous configuration kept" \
+    grep -qE "SIGHUP: $3.*keeping the previous configuration" "$T/hup.err"
+  local alive=0
+  kill -0 "$hup" 2> /dev/null && alive=1
+  tap_is "SIGHUP with $1: dexmond still running" "$alive" 1
+}
+
 live=$T/live.yaml
 cp "$cfg" "$live"
-bg_start "$dexmond" --replay "$DXM_ROOT/tests/data/tank_synthetic.log.gz" --config "$live" --lcm-url "$url" 2> "$T/hup.err"
+bg_start "$dexmond" --replay "$DXM_ROOT/tests/data/tank_synthetic.log.gz" --config "$live" --lcm-url "$url" \
+  --record "$T/hup.rec.lcmlog" 2> "$T/hup.err"
 hup=$BG_PID
 wait_for_line 60 "$T/hup.err" 'started' || true
+# A bad YAML: the message names the field.
 sed "s|^urdf: .*|urdf: $DXM_ROOT/host/config/deepsea_arm.urdf|" "$bad/not_a_number.yaml" > "$live"
-kill -HUP "$hup"
-wait_for_line 30 "$T/hup.err" 'SIGHUP' || true
-tap_check "SIGHUP with a bad YAML: dexmond names the field and keeps the previous configuration" \
-  grep -qE 'SIGHUP: .*rho_w_kg_m3.*keeping the previous configuration' "$T/hup.err"
-alive=0
-kill -0 "$hup" 2> /dev/null && alive=1
-tap_is "SIGHUP with a bad YAML: dexmond still running" "$alive" 1
-# SIGHUP with a valid YAML that reads the bus another way (bus.protocol dbc): refused whole,
-# as the adapter is made at start, and dexmond keeps running.
+hup_refused "a bad YAML" 'SIGHUP' '.*rho_w_kg_m3'
+# A valid YAML that reads the bus another way (bus.protocol dbc): refused whole, as the
+# adapter is made at start.
 dxm_config "$live" 's|^  protocol: dexmon.*|  protocol: dbc|' \
   "s|^  # dbc: .*|  dbc: $DXM_ROOT/examples/dbc/vendor_arm.dbc|" \
   "s|^  # signal_map: .*|  signal_map: $DXM_ROOT/examples/dbc/vendor_arm_map.yaml|"
 "$DXM_OUT/bin/dexmon" config --check "$live" > /dev/null 2>&1 && valid=1 || valid=0
 tap_is "bus.protocol dbc YAML: dexmon config --check accepts it" "$valid" 1
-kill -HUP "$hup"
-wait_for_line 30 "$T/hup.err" 'apply at start' || true
-tap_check "SIGHUP with another bus.protocol: refused, the previous configuration kept" \
-  grep -qE 'SIGHUP: bus.protocol, bus.canopen, bus.dbc and bus.signal_map apply at start.*keeping the previous configuration' "$T/hup.err"
-alive=0
-kill -0 "$hup" 2> /dev/null && alive=1
-tap_is "SIGHUP with another bus.protocol: dexmond still running" "$alive" 1
+hup_refused "another bus.protocol" 'apply at start' 'bus.protocol, bus.canopen, bus.dbc and bus.signal_map apply at start'
 # SIGHUP with a good YAML naming other channels: the LCM thread takes the new prefix in
 # queue order, so what is published after the reload goes there, and nothing before it.
 dxm_config "$live" 's|^  channel_prefix: .*|  channel_prefix: DEXMON2_|'
@@ -135,7 +131,6 @@ rc=0
 bg_stop "$hup" TERM || rc=$?
 tap_is "SIGHUP with a bad YAML, then a good one: SIGTERM stops it with 0" "$rc" 0
 
-logger_stop "$logger" "$url" "$T/bad.lcmlog"
 rc=0
 "$DXM_PYTHON" "$DXM_ROOT/tests/integration/tools/dexmond_check.py" "${checks[@]}" || rc=$?
 tap_is "bad input: dexmond_check.py exits 0" "$rc" 0
@@ -151,5 +146,5 @@ print(f"# reload: {len(new['DEXTERITY'])} DEXTERITY and {len(new['STATUS'])} STA
 sys.exit(0 if len(new["DEXTERITY"]) >= 100 and len(new["STATUS"]) >= 1 and last_old < first_new else 1)
 EOF
 tap_check "SIGHUP with a new channel prefix: DEXTERITY and STATUS on DEXMON2_* after the reload, none on DEXMON_* after it" \
-  "$DXM_PYTHON" "$T/prefix.py" "$T/bad.lcmlog" "$DXM_ROOT/tests/integration/tools"
+  "$DXM_PYTHON" "$T/prefix.py" "$T/hup.rec.lcmlog" "$DXM_ROOT/tests/integration/tools"
 tap_done
