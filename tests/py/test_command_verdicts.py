@@ -24,7 +24,7 @@ DEXMON = os.path.join(OUT, "bin", "dexmon")
 DEXMOND = os.path.join(OUT, "bin", "dexmond")
 DATA = os.path.join(ROOT, "tests", "data")
 sys.path.insert(0, os.path.join(ROOT, "build", "lcm", "python"))
-from dexmon import alarm_command_t, alarm_result_t, alarm_t, monitor_status_t  # noqa: E402
+from dexmon import alarm_ack_t, alarm_command_t, alarm_result_t, alarm_t, monitor_status_t  # noqa: E402
 
 ARM = "test-arm-1"
 
@@ -282,3 +282,44 @@ def test_command_verdicts_refused_shelve_says_why(tmp_path):
     finally:
         if d.poll() is None:
             d.kill()
+
+
+
+def test_command_verdicts_hostile_operator_id_escaped(tmp_path):
+    """An operator name carrying a newline, a forged log line and ESC/OSC sequences, as anyone
+    on the LAN can send it: in an ALARM_COMMAND the decoder rejects it as malformed (nothing of
+    it logged); in an unauthenticated ALARM_ACK (ignored, commands.legacy_ack false) dexmond's
+    log line and `dexmon alarms history` of the journal show it escaped (\\x0a, \\x1b), never
+    raw: no forged `dexmond:` line, no terminal control reaches the operator."""
+    keys = tmp_path / "operators.keys"
+    key, _ = keygen(tmp_path, "alice", keys)
+    journal = tmp_path / "journal.sqlite"
+    evil = "mallory\ndexmond: forged line\x1b[2J\x1b]0;pwned\x07"
+    shown = "mallory\\x0adexmond: forged line\\x1b[2J\\x1b]0;pwned\\x07"
+    cmd = alarm_command_t.decode(signed_command(tmp_path, key, "ack", "all"))
+    cmd.operator_id = evil
+    ack = alarm_ack_t()
+    ack.utime, ack.code, ack.instance, ack.operator_name, ack.comment = int(time.time() * 1e6), -1, -1, evil, evil
+    url = url_for(4)
+    bus = Bus(url, "VRD_")
+    d = start(config(tmp_path, keys, journal), url, tmp_path, "evil")
+    try:
+        bus.wait(lambda: bus.status is not None)
+        bus.lc.publish("VRD_ALARM_COMMAND", cmd.encode())
+        bus.lc.publish("VRD_ALARM_ACK", ack.encode())
+        bus.wait(lambda: bus.status.commands_rejected_malformed == 1 and bus.status.legacy_acks_ignored == 1)
+        stop(d)
+    finally:
+        if d.poll() is None:
+            d.kill()
+    err = (tmp_path / "evil.err").read_bytes()
+    assert b"\x1b" not in err and b"\x07" not in err and b"forged line" in err
+    assert not [ln for ln in err.split(b"\n") if b"dexmond: forged" in ln[:20]]
+    (line,) = [ln for ln in err.decode().splitlines() if "ALARM_ACK" in ln]
+    assert f"by '{shown}' ignored" in line, line
+    (line,) = [ln for ln in err.decode().splitlines() if "ALARM_COMMAND" in ln]
+    assert line.endswith("rejected: malformed"), line
+    h = run(DEXMON, "alarms", "history", "--journal", str(journal))
+    assert h.returncode == 0, h.stderr
+    assert "\x1b" not in h.stdout and "\x07" not in h.stdout and shown in h.stdout, h.stdout
+    assert not [ln for ln in h.stdout.splitlines() if ln.startswith("dexmond: forged")]
