@@ -55,6 +55,7 @@ const Case kCases[] = {
     {"one microsecond before the epoch", -1, 6, "1969-12-31T23:59:59.999999Z"},
     {"before the epoch, truncated to the past", -1500, 3, "1969-12-31T23:59:59.998Z"},
     {"1900, no leap day", -2203891200000000, 3, "1900-03-01T00:00:00.000Z"},
+    {"the last microsecond of int64", INT64_MAX, 6, "294247-01-10T04:00:54.775807Z"},
 };
 
 void test_clock_iso8601_table(void** state)

@@ -32,7 +32,9 @@ inline void sleep_us(int64_t us) noexcept
 // (3 or 6) digits of the second, truncated toward the past (a time never reads later than it
 // was), into out. The calendar by integer arithmetic (days to civil date, proleptic
 // Gregorian): no time zone file, no lock, no heap, so the core thread may log with it.
-constexpr size_t kUtcIsoSize = 28; // "YYYY-MM-DDTHH:MM:SS.ffffffZ" and its NUL
+// "YYYY-MM-DDTHH:MM:SS.ffffffZ" and its NUL are 28; any int64 t_us fits in 32 (its years have
+// at most six digits and a sign).
+constexpr size_t kUtcIsoSize = 32;
 inline const char* utc_iso8601(int64_t t_us, char (&out)[kUtcIsoSize], int frac_digits = 3) noexcept
 {
     const int64_t us_day = int64_t(86400) * 1000000;
@@ -43,9 +45,13 @@ inline const char* utc_iso8601(int64_t t_us, char (&out)[kUtcIsoSize], int frac_
     const int64_t mday = doy - (153 * mp + 2) / 5 + 1, month = mp < 10 ? mp + 3 : mp - 9;
     const int64_t year = yoe + era * 400 + (month <= 2), sec = us / 1000000;
     const bool micro = frac_digits >= 6;
-    std::snprintf(out, kUtcIsoSize, "%04lld-%02lld-%02lldT%02lld:%02lld:%02lld.%0*lldZ", (long long)year,
-                  (long long)month, (long long)mday, (long long)(sec / 3600), (long long)(sec / 60 % 60),
-                  (long long)(sec % 60), micro ? 6 : 3, (long long)(micro ? us % 1000000 : us % 1000000 / 1000));
+    // The length is checked (not left to the compiler's range analysis, which differs between
+    // the builds' flags): a text that did not fit reads as unknown.
+    const int n =
+        std::snprintf(out, kUtcIsoSize, "%04lld-%02lld-%02lldT%02lld:%02lld:%02lld.%0*lldZ", (long long)year,
+                      (long long)month, (long long)mday, (long long)(sec / 3600), (long long)(sec / 60 % 60),
+                      (long long)(sec % 60), micro ? 6 : 3, (long long)(micro ? us % 1000000 : us % 1000000 / 1000));
+    if (n < 0 || size_t(n) >= kUtcIsoSize) std::snprintf(out, kUtcIsoSize, "(time unknown)");
     return out;
 }
 
