@@ -19,8 +19,6 @@ just before it truncates, and counts as journaled only then (the bytes are gone:
 keep them).
 DEXMON_CRASH_KILLS sets the number of kills (default 200)."""
 import glob
-import hashlib
-import hmac
 import os
 import random
 import signal
@@ -40,6 +38,7 @@ DEXMOND = os.path.join(OUT, "bin", "dexmond")
 SIM = os.path.join(OUT, "bin", "dexmon-sim")
 sys.path.insert(0, os.path.join(ROOT, "build", "lcm", "python"))
 from dexmon import alarm_command_t, alarm_result_t, alarm_t  # noqa: E402
+from test_command_verdicts import mac_of  # noqa: E402
 
 KILLS = int(os.environ.get("DEXMON_CRASH_KILLS", "200"))
 SPEED = 20  # the 12-s recording in 0.6 s
@@ -116,14 +115,14 @@ def start_state(path):
 
 
 def signed_ack_all(secret, channel, utime_us, seq):
-    """alarm_command_t `ack all` with its MAC: HMAC-SHA256 (Python's hmac) of the channel, NUL,
-    the encoding with the mac zero."""
+    """alarm_command_t `ack all` with its MAC (mac_of: Python's hmac over the channel, NUL,
+    the encoding with the mac zero)."""
     m = alarm_command_t()
     m.utime, m.seq, m.operator_id, m.arm_id = utime_us, seq, OPERATOR, ARM
     m.action, m.code, m.instance, m.duration_us, m.comment = alarm_command_t.ACTION_ACK, -1, -1, 0, "crash test"
     m.mac = [0] * 32
     data = m.encode()
-    return data[:-32] + hmac.new(secret, channel.encode() + b"\0" + data, hashlib.sha256).digest()
+    return data[:-32] + mac_of(secret, channel, data)
 
 
 def lcm_datagram(channel, data, n):
@@ -396,8 +395,7 @@ def check_commands(rec, secret, applied_rows):
     applied, rejected = [], 0
     for run, results in rec.results.items():
         for channel, raw in results:
-            assert raw[-32:] == hmac.new(secret, channel.encode() + b"\0" + raw[:-32] + bytes(32),
-                                         hashlib.sha256).digest(), (run, channel)
+            assert raw[-32:] == mac_of(secret, channel, raw), (run, channel)
             m = alarm_result_t.decode(raw)
             if m.outcome == alarm_result_t.OUTCOME_APPLIED:
                 applied.append((m.operator_id, m.seq))
